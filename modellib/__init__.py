@@ -1,0 +1,14 @@
+"""modellib: a numpy labeled-mesh library for procedural modeling.
+
+The four tools of "Procedural Modeling Facilities for Hierarchical Object
+Generation": bounding-box selection, manifold extrusion, curve shaping and √2
+subdivision, scripted through `Model`.
+"""
+
+from .errors import ProcModelError
+from .model import Extrusion, Faces, Model
+from .selection import Selection
+
+__version__ = "0.1.0"
+
+__all__ = ["Extrusion", "Faces", "Model", "ProcModelError", "Selection", "__version__"]

@@ -1,0 +1,233 @@
+"""Connectivity derived from CSR faces, and the validity checks built on it.
+
+`Topology` is computed once per geometry (the `Model` caches it) from
+``corners`` (C,) and ``offsets`` (F + 1,). Half-edge ``c`` runs from corner
+``c`` to the next corner of its face. Everything is computed with sort-and-diff
+over integer edge keys, never with a loop over faces.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from . import grouping
+
+
+@dataclass(frozen=True, eq=False)
+class Topology:
+    """Half-edge view of a polygon mesh.
+
+    Attributes
+    ----------
+    num_vertices : int
+    corners : (C,) int64 vertex of each corner
+    offsets : (F + 1,) int64 CSR face offsets
+    """
+
+    num_vertices: int
+    corners: np.ndarray
+    offsets: np.ndarray
+
+    @property
+    def num_faces(self) -> int:
+        return len(self.offsets) - 1
+
+    @cached_property
+    def face_of_corner(self) -> np.ndarray:
+        """(C,) int64 face of each corner."""
+        return grouping.segment_ids(self.offsets)
+
+    @cached_property
+    def next_corner(self) -> np.ndarray:
+        """(C,) int64 next corner of the same face (half-edge c ends at its vertex)."""
+        return grouping.next_in_segment(self.offsets)
+
+    @cached_property
+    def prev_corner(self) -> np.ndarray:
+        """(C,) int64 previous corner of the same face."""
+        return grouping.prev_in_segment(self.offsets)
+
+    @cached_property
+    def _edge_grouping(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        a = self.corners
+        b = self.corners[self.next_corner]
+        lo = np.minimum(a, b)
+        hi = np.maximum(a, b)
+        keys = lo * np.int64(self.num_vertices) + hi
+        order, sorted_keys = grouping.stable_argsort(keys)
+        starts = np.empty(len(keys), dtype=bool)
+        if len(keys):
+            starts[0] = True
+            np.not_equal(sorted_keys[1:], sorted_keys[:-1], out=starts[1:])
+        edge_sorted = np.cumsum(starts) - 1
+        edge_of_corner = np.empty(len(keys), dtype=np.int64)
+        edge_of_corner[order] = edge_sorted
+        first = np.flatnonzero(starts)
+        counts = np.diff(np.append(first, len(keys)))
+        return edge_of_corner, order, first, counts
+
+    @cached_property
+    def edge_of_corner(self) -> np.ndarray:
+        """(C,) int64 undirected edge id of half-edge c."""
+        return self._edge_grouping[0]
+
+    @cached_property
+    def edge_face_count(self) -> np.ndarray:
+        """(E,) int64 number of half-edges (faces) on each undirected edge."""
+        return self._edge_grouping[3]
+
+    @property
+    def num_edges(self) -> int:
+        return len(self.edge_face_count)
+
+    @cached_property
+    def edges(self) -> np.ndarray:
+        """(E, 2) int64 sorted vertex pairs of the undirected edges, in edge-id order."""
+        _, order, first, _ = self._edge_grouping
+        c = order[first]
+        a = self.corners[c]
+        b = self.corners[self.next_corner[c]]
+        return np.stack([np.minimum(a, b), np.maximum(a, b)], axis=1)
+
+    @cached_property
+    def edge_corners(self) -> np.ndarray:
+        """(E, 2) int64 the first two half-edges of each edge; -1 where an edge has one."""
+        _, order, first, counts = self._edge_grouping
+        out = np.full((len(first), 2), -1, dtype=np.int64)
+        out[:, 0] = order[first]
+        two = counts >= 2
+        out[two, 1] = order[first[two] + 1]
+        return out
+
+    @cached_property
+    def twin(self) -> np.ndarray:
+        """(C,) int64 the opposite half-edge of c on a 2-face edge, else -1."""
+        twin = np.full(len(self.corners), -1, dtype=np.int64)
+        pairs = self.edge_corners[self.edge_face_count == 2]
+        twin[pairs[:, 0]] = pairs[:, 1]
+        twin[pairs[:, 1]] = pairs[:, 0]
+        return twin
+
+    @cached_property
+    def boundary_edges(self) -> np.ndarray:
+        """(B,) int64 ids of edges with exactly one face."""
+        return np.flatnonzero(self.edge_face_count == 1)
+
+    @cached_property
+    def valence(self) -> np.ndarray:
+        """(V,) int64 number of edges at each vertex."""
+        return np.bincount(self.edges.ravel(), minlength=self.num_vertices)
+
+    @cached_property
+    def used_vertices(self) -> np.ndarray:
+        """(V,) bool vertices referenced by some face."""
+        used = np.zeros(self.num_vertices, dtype=bool)
+        used[self.corners] = True
+        return used
+
+    def corner_fans(self, corner_mask: np.ndarray | None = None) -> np.ndarray:
+        """Group the corners around each vertex into fans.
+
+        Two corners at the same vertex are in one fan when their faces share an
+        edge at that vertex and both corners are in ``corner_mask``.
+
+        Parameters
+        ----------
+        corner_mask : (C,) bool or None (all corners)
+
+        Returns
+        -------
+        (C,) int64 fan id per corner (numbered from 0 by first corner).
+        """
+        c = np.arange(len(self.corners), dtype=np.int64)
+        t = self.twin
+        # half-edge c: v -> w; its twin w -> v ends at v, so corner next(t) sits at v.
+        linked = t >= 0
+        a = c[linked]
+        b = self.next_corner[t[linked]]
+        if corner_mask is not None:
+            keep = corner_mask[a] & corner_mask[b]
+            a, b = a[keep], b[keep]
+        return grouping.connected_labels(len(self.corners), a, b)
+
+    # ---- checks -----------------------------------------------------------------
+
+    def is_closed(self) -> bool:
+        """True when no edge has exactly one face (watertight)."""
+        return bool(np.all(self.edge_face_count != 1))
+
+    def is_edge_manifold(self) -> bool:
+        """True when every edge has one or two faces."""
+        return bool(np.all(self.edge_face_count <= 2))
+
+    def is_vertex_manifold(self) -> bool:
+        """True when the faces around every used vertex form a single fan."""
+        if not self.is_edge_manifold():
+            return False
+        fans = self.corner_fans()
+        fan_vertex = np.zeros(fans.max() + 1 if len(fans) else 0, dtype=np.int64)
+        fan_vertex[fans] = self.corners
+        fans_per_vertex = np.bincount(fan_vertex, minlength=self.num_vertices)
+        return bool(np.all(fans_per_vertex[self.used_vertices] == 1))
+
+    def is_manifold(self) -> bool:
+        """Edge- and vertex-manifold."""
+        return self.is_vertex_manifold()
+
+    def is_consistently_oriented(self) -> bool:
+        """True when every 2-face edge is traversed in opposite directions."""
+        pairs = self.edge_corners[self.edge_face_count == 2]
+        return bool(np.all(self.corners[pairs[:, 0]] != self.corners[pairs[:, 1]]))
+
+    def euler_characteristic(self) -> int:
+        """V_used - E + F."""
+        return int(self.used_vertices.sum()) - self.num_edges + self.num_faces
+
+    def num_components(self) -> int:
+        """Number of edge-connected face components."""
+        pairs = self.edge_corners[self.edge_face_count >= 2]
+        f = self.face_of_corner
+        labels = grouping.connected_labels(self.num_faces, f[pairs[:, 0]], f[pairs[:, 1]])
+        return int(labels.max()) + 1 if len(labels) else 0
+
+
+def face_area_vectors(vertices: np.ndarray, corners: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """Newell area vectors (F, 3): direction = outward normal, length = area (planar faces)."""
+    p = vertices[corners]
+    q = p[grouping.next_in_segment(offsets)]
+    return 0.5 * grouping.segment_sum(np.cross(p, q), offsets)
+
+
+def face_normals(vertices: np.ndarray, corners: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """Unit Newell normals (F, 3); zero for degenerate faces."""
+    n = face_area_vectors(vertices, corners, offsets)
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    return np.divide(n, length, out=np.zeros_like(n), where=length > 0)
+
+
+def fan_triangles(offsets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Fan-triangulate every face from its slot 0.
+
+    Returns
+    -------
+    triangles : (T, 3) int64 corner indices (not vertices), T = sum(size - 2)
+    triangle_face : (T,) int64 face of each triangle
+    """
+    sizes = np.diff(offsets)
+    counts = sizes - 2
+    triangle_face = np.repeat(np.arange(len(sizes), dtype=np.int64), counts)
+    tri_offsets = grouping.sizes_to_offsets(counts)
+    local = np.arange(tri_offsets[-1], dtype=np.int64) - tri_offsets[triangle_face]
+    base = offsets[triangle_face]
+    triangles = np.stack([base, base + local + 1, base + local + 2], axis=1)
+    return triangles, triangle_face
+
+
+def signed_volume(vertices: np.ndarray, corners: np.ndarray, offsets: np.ndarray) -> float:
+    """Signed volume of a closed mesh (positive when faces point outward)."""
+    tri, _ = fan_triangles(offsets)
+    p = vertices[corners[tri]]
+    return float(np.einsum("ij,ij->i", p[:, 0], np.cross(p[:, 1], p[:, 2])).sum() / 6.0)
