@@ -5,10 +5,21 @@ Generation": bounding-box selection, manifold extrusion, curve shaping and √2
 subdivision, scripted through `Model`.
 """
 
+from . import recipes
 from .errors import ProcModelError
 from .model import Extrusion, Faces, Model
+from .recipes import build
 from .selection import Selection
 
 __version__ = "0.1.0"
 
-__all__ = ["Extrusion", "Faces", "Model", "ProcModelError", "Selection", "__version__"]
+__all__ = [
+    "Extrusion",
+    "Faces",
+    "Model",
+    "ProcModelError",
+    "Selection",
+    "__version__",
+    "build",
+    "recipes",
+]

@@ -1,0 +1,28 @@
+"""Recipes: the paper's models as parameterised builders, and their registry.
+
+Recipe modules are imported here by name, which registers them.
+"""
+
+from .registry import (
+    Recipe,
+    RecipeParams,
+    UnknownRecipeError,
+    build,
+    get,
+    names,
+    param,
+    register,
+    unregister,
+)
+
+__all__ = [
+    "Recipe",
+    "RecipeParams",
+    "UnknownRecipeError",
+    "build",
+    "get",
+    "names",
+    "param",
+    "register",
+    "unregister",
+]
