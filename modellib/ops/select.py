@@ -58,8 +58,11 @@ def bounding_box(
         raise EmptySelectionError("selection has no faces, so its bounding box is undefined")
     vmask = np.zeros(len(vertices), dtype=bool)
     vmask[used] = True
-    pts = vertices[vmask]
-    return pts.min(axis=0), pts.max(axis=0)
+    pts = np.compress(vmask, vertices, axis=0)
+    # per-column reductions are several times faster than min(axis=0) on (n, 3)
+    lo = np.array([pts[:, i].min() for i in range(3)])
+    hi = np.array([pts[:, i].max() for i in range(3)])
+    return lo, hi
 
 
 def select_in_box(
@@ -96,7 +99,10 @@ def select_in_box(
     eps = tol * max(float(ext.max()), 1e-12)
     box_lo = lo + ratios[:, 0] * ext - eps
     box_hi = lo + ratios[:, 1] * ext + eps
-    inside = np.all((vertices >= box_lo) & (vertices <= box_hi), axis=1)
+    inside = np.ones(len(vertices), dtype=bool)
+    for i in range(3):  # per column: avoids (V, 3) temporaries
+        column = vertices[:, i]
+        inside &= (column >= box_lo[i]) & (column <= box_hi[i])
     selected = grouping.segment_all(inside[corners], offsets)
     if candidates is not None:
         selected &= candidates

@@ -1,0 +1,1 @@
+"""Benchmarks: each module has ``run(quick) -> rows``; `bench.run_all` gathers them."""
