@@ -47,7 +47,6 @@ def test_from_arrays_accepts_ngons_triangles_and_csr():
     v = np.concatenate([ring, ring + (0, 1, 0)])
     bottom = list(range(6))
     top = list(range(11, 5, -1))
-    sides = [[i, (i + 1) % 6 + 6, (i + 1) % 6, i][::-1] for i in range(6)]
     sides = [[i, i + 6, (i + 1) % 6 + 6, (i + 1) % 6] for i in range(6)]
     m = Model.from_arrays(v, [bottom, top, *sides])
     assert sorted(m.face_sizes.tolist()) == [4] * 6 + [6, 6]
