@@ -456,28 +456,33 @@ class Model:
         """√2 subdivision (Li, Ma, Bao 2004), uniform or adaptive to ``selection``.
 
         ``smoothness`` in [0, 1] blends the flat rule (0: shape kept) with the
-        smoothing masks (1). Raises `MeshTooLargeError` before any work when the
-        result would exceed ``max_faces``.
+        smoothing masks (1). Each level refines the faces that carry the
+        selection's label at that moment, i.e. the faces the previous level made.
+        New faces take the union (or intersection) of their parents' labels.
+        Raises `MeshTooLargeError` before any work when the final face count,
+        predicted exactly by `predict_num_faces`, would exceed ``max_faces``.
         """
         from .errors import MeshTooLargeError
-        from .ops.subdivide import predict_num_faces, sqrt2_step
+        from .ops.subdivide import check_beta, check_smoothness, predict_num_faces, sqrt2_step
 
         sel = None if selection is None else self._own(selection)
         if isinstance(levels, bool) or not isinstance(levels, (int, np.integer)) or levels < 0:
             raise ValueError(f"levels: must be an integer >= 0, got {levels!r}")
+        if isinstance(max_faces, bool) or not isinstance(max_faces, (int, np.integer)):
+            raise ValueError(f"max_faces: must be an integer, got {max_faces!r}")
         if label_policy not in ("union", "intersection"):
             raise ValueError(
                 f"label_policy: must be 'union' or 'intersection', got {label_policy!r}"
             )
+        check_smoothness(smoothness)
+        check_beta(beta)
         if levels == 0:
             return
         region = None if sel is None or sel.is_root else sel.face_mask()
-        first = predict_num_faces(self.topology, region)
-        # after the first level every face count at most doubles per level
-        bound = first * 2 ** (levels - 1)
-        if bound > max_faces:
+        predicted = predict_num_faces(self.topology, region, int(levels))
+        if predicted > max_faces:
             raise MeshTooLargeError(
-                f"levels: {levels} levels would make up to {bound} faces, "
+                f"max_faces: {levels} levels would make {predicted} faces, "
                 f"over max_faces={max_faces}"
             )
         for _ in range(levels):

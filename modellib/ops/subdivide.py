@@ -1,0 +1,360 @@
+"""√2 subdivision of polygon meshes, uniform or adaptive (spec §1; Li, Ma & Bao 2004).
+
+One step puts a point inside every face of the refine set R and replaces every
+edge that touches R by one new face: a quad ``(a, p_F2, b, p_F1)`` when both of
+its faces are in R, a triangle ``(a, b, p_F)`` when only one is (a mesh
+boundary or the border of R, so no T-junction can appear). Faces outside R are
+copied unchanged. Positions blend a flat and a smooth rule,
+``P = (1 - s) P0 + s P1``, reading old positions only. This module owns the
+kernel `sqrt2_step`, the face-count prediction `predict_num_faces` and the
+valence table of the vertex rule.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from numbers import Real
+
+import numpy as np
+
+from .. import grouping
+from ..errors import EmptySelectionError, InvalidFaceError, NonManifoldError, OrientationError
+from ..topology import Topology
+
+DEFAULT_BETA = 0.5
+"""β_n of the smooth vertex rule for every valence not in the caller's table (spec §1.4)."""
+
+
+@dataclass(frozen=True, eq=False)
+class Sqrt2Result:
+    """One √2 step's output.
+
+    Attributes
+    ----------
+    vertices : (V + R, 3) float64 old vertices (moved) then one face point per face of R
+    corners : (C',) int64
+    offsets : (F' + 1,) int64 untouched faces first, in their old order, then the new
+        faces in edge-key order
+    parents : (F', 2) int64 source faces of each output face; both columns equal when
+        the face has one parent (a copied face or a triangle)
+    diagonal : (F',) bool True for the quads made by this step, whose slots 0 and 2 are
+        the old edge; copied faces keep their flag
+    """
+
+    vertices: np.ndarray
+    corners: np.ndarray
+    offsets: np.ndarray
+    parents: np.ndarray
+    diagonal: np.ndarray
+
+
+def sqrt2_step(
+    vertices: np.ndarray,
+    corners: np.ndarray,
+    offsets: np.ndarray,
+    diagonal: np.ndarray,
+    region: np.ndarray | None = None,
+    smoothness: float = 1.0,
+    beta: Mapping[int, float] | None = None,
+    topology: Topology | None = None,
+) -> Sqrt2Result:
+    """Apply one level of √2 subdivision to the faces of ``region``.
+
+    Parameters
+    ----------
+    vertices : (V, 3) float64
+    corners : (C,) int64
+    offsets : (F + 1,) int64
+    diagonal : (F,) bool quads whose slots 0 and 2 are the diagonal of a previous step
+    region : (F,) bool mask or (k,) int face indices of R; None refines every face
+    smoothness : s in [0, 1]; 0 keeps the old surface (flat), 1 applies the full rules
+    beta : valence n -> β_n of the vertex rule; missing valences use `DEFAULT_BETA`
+    topology : `Topology` of these arrays, built here when None
+
+    Returns
+    -------
+    Sqrt2Result
+
+    Raises
+    ------
+    ValueError
+        ``smoothness`` outside [0, 1] or NaN, a bad ``beta`` table or a bad ``region``.
+    EmptySelectionError
+        ``region`` holds no face.
+    InvalidFaceError, NonManifoldError, OrientationError
+        A face with fewer than 3 corners, an edge with more than two faces, or two
+        faces traversing their shared edge in the same direction.
+    """
+    s = check_smoothness(smoothness)
+    weights = check_beta(beta)
+    num_vertices = len(vertices)
+    num_faces = len(offsets) - 1
+    topo = Topology(num_vertices, corners, offsets) if topology is None else topology
+    sizes = np.diff(offsets)
+    diagonal = _check_diagonal(diagonal, sizes)
+    in_r = _region_mask(region, num_faces)
+    h0, h1, two = _checked_edges(topo, sizes)
+    foc = topo.face_of_corner
+    nxt = topo.next_corner
+
+    # ---- topology -------------------------------------------------------------------
+    if in_r is None:
+        r_faces = slice(None)
+        face_point = np.arange(num_vertices, num_vertices + num_faces, dtype=np.int64)
+        emit = slice(None)
+        quad = two
+        h = h0
+        r_corner, r_offsets = slice(None), offsets
+        kept_faces = np.empty(0, np.int64)
+        kept_corner, kept_offsets = kept_faces, np.zeros(1, np.int64)
+    else:
+        r_faces = in_r
+        face_point = np.full(num_faces, -1, dtype=np.int64)
+        face_point[in_r] = num_vertices + np.arange(np.count_nonzero(in_r), dtype=np.int64)
+        r0 = in_r[foc[h0]]
+        r1 = two & in_r[foc[h1]]
+        emit = np.flatnonzero(r0 | r1)
+        quad = r0[emit] & r1[emit]
+        h = np.where(r0[emit], h0[emit], h1[emit])  # the half-edge inside an R face
+        r_corner, r_offsets = grouping.select_segments(offsets, in_r)
+        kept_faces = np.flatnonzero(~in_r)
+        kept_corner, kept_offsets = grouping.select_segments(offsets, ~in_r)
+
+    face = foc[h]
+    other = foc[h1[emit]]  # F2 of an interior-R edge (meaningless elsewhere)
+    p_own = face_point[face]
+    new = np.empty((len(face), 4), dtype=np.int64)
+    new[:, 0] = corners[h]
+    new[:, 3] = p_own
+    if quad.all():
+        new[:, 1] = face_point[other]
+        new[:, 2] = corners[nxt[h]]
+        new_corners = new.reshape(-1)
+        new_offsets = np.arange(0, 4 * len(face) + 1, 4, dtype=np.int64)
+        other_parent = other
+    else:  # triangles (a, b, p_F): slot 1 holds b, slot 2 p_F, slot 3 is dropped
+        b = corners[nxt[h]]
+        new[:, 1] = np.where(quad, face_point[other], b)
+        new[:, 2] = np.where(quad, b, p_own)
+        slot = np.ones(new.shape, dtype=bool)
+        slot[:, 3] = quad
+        new_corners = new[slot]
+        new_offsets = grouping.sizes_to_offsets(3 + quad.astype(np.int64))
+        other_parent = np.where(quad, other, face)
+
+    if in_r is None:
+        out_corners, out_offsets = new_corners, new_offsets
+    else:
+        out_corners = np.concatenate([corners[kept_corner], new_corners])
+        out_offsets = np.concatenate([kept_offsets, kept_offsets[-1] + new_offsets[1:]])
+    parents = np.empty((len(kept_faces) + len(face), 2), dtype=np.int64)
+    parents[: len(kept_faces)] = kept_faces[:, None]
+    parents[len(kept_faces) :, 0] = face
+    parents[len(kept_faces) :, 1] = other_parent
+    out_diagonal = np.concatenate([diagonal[kept_faces], quad])
+
+    # ---- geometry -------------------------------------------------------------------
+    r_vertex = corners[r_corner]
+    r_sizes = np.diff(r_offsets)
+    points = grouping.segment_sum(vertices.take(r_vertex, axis=0), r_offsets) / r_sizes[:, None]
+    if s < 1.0:
+        flat = np.flatnonzero(diagonal[r_faces])
+        if len(flat):
+            start = offsets[:-1][r_faces][flat]
+            mid = 0.5 * (
+                vertices.take(corners[start], axis=0) + vertices.take(corners[start + 2], axis=0)
+            )
+            points[flat] = mid if s == 0.0 else (1.0 - s) * mid + s * points[flat]
+
+    moved = vertices
+    if s > 0.0:
+        boundary = h0[~two]
+        fixed = np.concatenate([corners[boundary], corners[nxt[boundary]], corners[kept_corner]])
+        moved = _smooth_vertices(vertices, r_vertex, corners[nxt[r_corner]], fixed, s, weights)
+    return Sqrt2Result(
+        np.concatenate([moved, points]), out_corners, out_offsets, parents, out_diagonal
+    )
+
+
+def predict_num_faces(topology: Topology, region: np.ndarray | None = None, levels: int = 1) -> int:
+    """Face count after ``levels`` `sqrt2_step` calls on ``region``, without doing them.
+
+    One step makes ``F' = (F - |R|) + E_R`` faces, where ``E_R`` counts the edges with
+    at least one face in R (``F' = E`` uniformly). If each later step refines exactly
+    the faces the previous step made (always true uniformly, and for a selection
+    carried across by labels, since every new face has its parents in R), the edges
+    touching R double per step and ``F_L = (F - |R|) + E_R 2^(L-1)`` exactly.
+
+    Parameters
+    ----------
+    topology : `Topology` of the mesh
+    region : (F,) bool mask or (k,) int face indices; None means every face
+    levels : int >= 0
+
+    Returns
+    -------
+    int
+    """
+    if levels == 0:
+        return topology.num_faces
+    in_r = _region_mask(region, topology.num_faces)
+    if in_r is None:
+        return topology.num_edges << (levels - 1)
+    ec = topology.edge_corners
+    foc = topology.face_of_corner
+    touches = in_r[foc[ec[:, 0]]] | ((ec[:, 1] >= 0) & in_r[foc[ec[:, 1]]])
+    edges_r = int(np.count_nonzero(touches))
+    return topology.num_faces - int(np.count_nonzero(in_r)) + (edges_r << (levels - 1))
+
+
+def check_smoothness(smoothness: float) -> float:
+    """Return ``smoothness`` as a float; ValueError unless it is a number in [0, 1]."""
+    if isinstance(smoothness, bool) or not isinstance(smoothness, Real):
+        raise ValueError(f"smoothness: expected a number in [0, 1], got {smoothness!r}")
+    s = float(smoothness)
+    if not 0.0 <= s <= 1.0:  # also rejects NaN
+        raise ValueError(f"smoothness: must lie in [0, 1], got {smoothness!r}")
+    return s
+
+
+def check_beta(beta: Mapping[int, float] | None) -> dict[int, float]:
+    """Validate a β table for the smooth vertex rule.
+
+    Parameters
+    ----------
+    beta : valence n (int >= 1) -> β_n (a finite number in [0, 1]); None for none
+
+    Returns
+    -------
+    dict int -> float; valences not in it use `DEFAULT_BETA`.
+
+    Raises
+    ------
+    ValueError
+        ``beta`` is not a mapping, has a non-integer or non-positive key, or a weight
+        that is not a number in [0, 1].
+    """
+    if beta is None:
+        return {}
+    if not isinstance(beta, Mapping):
+        raise ValueError(f"beta: expected a mapping valence -> weight, got {type(beta).__name__}")
+    weights = {}
+    for n, weight in beta.items():
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ValueError(f"beta: valence keys must be integers >= 1, got {n!r}")
+        if (
+            isinstance(weight, bool)
+            or not isinstance(weight, Real)
+            or not math.isfinite(weight)
+            or not 0.0 <= weight <= 1.0
+        ):
+            raise ValueError(
+                f"beta: weight of valence {n} must be a number in [0, 1], got {weight!r}"
+            )
+        weights[int(n)] = float(weight)
+    return weights
+
+
+# ---- helpers ------------------------------------------------------------------------
+
+
+def _smooth_vertices(
+    vertices: np.ndarray,
+    tail: np.ndarray,
+    head: np.ndarray,
+    fixed: np.ndarray,
+    s: float,
+    weights: dict[int, float],
+) -> np.ndarray:
+    """Old vertices (V, 3) after the vertex rule: eligible ones move, the others stay.
+
+    ``tail``/``head`` (H,) are the end vertices of the half-edges of R's faces and
+    ``fixed`` the vertices on a mesh boundary or in a face outside R. A vertex of R
+    that is not fixed has all its outgoing half-edges in R's faces, so the heads
+    summed per tail give its full 1-ring ``Σ v_j`` and their count its valence n.
+    """
+    num_vertices = len(vertices)
+    valence = np.bincount(tail, minlength=num_vertices)
+    eligible = valence > 0
+    eligible[fixed] = False
+    idx = np.flatnonzero(eligible)
+    n = valence[idx]
+    table = np.full(int(n.max()) + 1 if len(n) else 1, DEFAULT_BETA)
+    for valence_n, weight in weights.items():
+        if valence_n < len(table):
+            table[valence_n] = weight
+    w = s * table[n]
+    if len(idx) == num_vertices:  # uniform on a closed mesh: skip the gathers
+        idx = slice(None)
+    moved = vertices.copy()
+    for k in range(3):
+        coord = np.ascontiguousarray(vertices[:, k])
+        ring = np.bincount(tail, weights=coord.take(head), minlength=num_vertices)
+        moved[idx, k] = (1.0 - w) * coord[idx] + (w / n) * ring[idx]
+    return moved
+
+
+def _check_diagonal(diagonal: np.ndarray, sizes: np.ndarray) -> np.ndarray:
+    diagonal = np.asarray(diagonal)
+    if diagonal.dtype != bool or diagonal.shape != sizes.shape:
+        raise ValueError(
+            f"diagonal: expected a ({len(sizes)},) bool array, "
+            f"got {diagonal.dtype} of shape {diagonal.shape}"
+        )
+    bad = np.flatnonzero(diagonal & (sizes != 4))
+    if len(bad):
+        raise ValueError(f"diagonal: face {bad[0]} is flagged but has {sizes[bad[0]]} corners")
+    return diagonal
+
+
+def _region_mask(region: np.ndarray | None, num_faces: int) -> np.ndarray | None:
+    """(F,) bool mask of R, or None for every face; raises on a bad or empty region."""
+    if region is None:
+        if num_faces == 0:
+            raise EmptySelectionError("region: the mesh has no faces")
+        return None
+    region = np.asarray(region)
+    if region.dtype == bool:
+        if region.shape != (num_faces,):
+            raise ValueError(f"region: mask must have shape ({num_faces},), got {region.shape}")
+        mask = region
+    elif np.issubdtype(region.dtype, np.integer) and region.ndim == 1:
+        if len(region) and (region.min() < 0 or region.max() >= num_faces):
+            raise ValueError(f"region: face indices must lie in [0, {num_faces})")
+        mask = np.zeros(num_faces, dtype=bool)
+        mask[region] = True
+    else:
+        raise ValueError(f"region: expected a bool mask or int indices, got {region.dtype}")
+    if not mask.any():
+        raise EmptySelectionError("region: no face to subdivide")
+    return mask
+
+
+def _checked_edges(topo: Topology, sizes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """First and second half-edge of every edge, plus the 2-face mask; validates the mesh.
+
+    ``h1`` equals ``h0`` on 1-face edges so that it can be used as an index.
+    """
+    if len(sizes) and sizes.min() < 3:
+        f = int(np.argmax(sizes < 3))
+        raise InvalidFaceError(f"corners: face {f} has {sizes[f]} corners, fewer than 3")
+    count = topo.edge_face_count
+    if len(count) and count.max() > 2:
+        e = int(np.argmax(count > 2))
+        raise NonManifoldError(
+            f"corners: edge {tuple(topo.edges[e].tolist())} has {count[e]} faces (non-manifold)"
+        )
+    ec = topo.edge_corners
+    h0 = ec[:, 0]
+    two = count == 2
+    h1 = np.where(two, ec[:, 1], h0)
+    same = two & (topo.corners[h0] == topo.corners[h1])
+    if same.any():
+        e = int(np.argmax(same))
+        raise OrientationError(
+            f"corners: faces {topo.face_of_corner[h0[e]]} and {topo.face_of_corner[h1[e]]} "
+            f"traverse edge {tuple(topo.edges[e].tolist())} in the same direction"
+        )
+    return h0, h1, two
