@@ -1,0 +1,103 @@
+"""The chair of Experiment 2 (paper §6.2): the table's slab and legs, plus a back.
+
+The back is grown by extrusion from a strip of the seat's top at its rear edge;
+a back height of 0 gives a stool.
+"""
+
+from __future__ import annotations
+
+from pydantic import model_validator
+
+from ..model import Model
+from .registry import RecipeParams, param, register
+from .table import slab_with_legs
+
+
+class ChairParams(RecipeParams):
+    """Parameters of the chair."""
+
+    seat_height: float = param(
+        0.45, ge=0.30, le=0.60, description="Height of the seat's top surface", unit="m", step=0.01
+    )
+    seat_width: float = param(
+        0.45, ge=0.35, le=0.70, description="Seat width (x)", unit="m", step=0.01
+    )
+    seat_depth: float = param(
+        0.45, ge=0.35, le=0.60, description="Seat depth (z)", unit="m", step=0.01
+    )
+    seat_thickness: float = param(
+        0.04, ge=0.015, le=0.10, description="Seat thickness", unit="m", step=0.005
+    )
+    leg_thickness: float = param(
+        0.04, ge=0.02, le=0.10, description="Side of the square legs", unit="m", step=0.005
+    )
+    leg_inset: float = param(
+        0.0,
+        ge=0.0,
+        le=0.10,
+        description="Distance of the legs from the seat's edges",
+        unit="m",
+        step=0.005,
+    )
+    back_height: float = param(
+        0.40,
+        ge=0.0,
+        le=0.90,
+        description="Back height above the seat (0 gives a stool)",
+        unit="m",
+        step=0.01,
+    )
+    back_thickness: float = param(
+        0.04, ge=0.015, le=0.10, description="Thickness of the back", unit="m", step=0.005
+    )
+    leg_segments: int = param(
+        3, ge=1, le=12, description="Extrusion segments per leg (detail)", unit="segments", step=1
+    )
+    back_segments: int = param(
+        4,
+        ge=1,
+        le=12,
+        description="Extrusion segments of the back (detail)",
+        unit="segments",
+        step=1,
+    )
+
+    @model_validator(mode="after")
+    def _parts_fit(self) -> ChairParams:
+        if 2 * (self.leg_inset + self.leg_thickness) >= min(self.seat_width, self.seat_depth):
+            raise ValueError(
+                "leg_inset: 2 × (leg_inset + leg_thickness) must be less than the seat's "
+                "smaller side"
+            )
+        if self.back_thickness >= self.seat_depth / 2:
+            raise ValueError("back_thickness: must be less than half the seat depth")
+        return self
+
+
+@register(
+    name="chair",
+    title="Chair",
+    version=1,
+    params=ChairParams,
+    estimate_faces=lambda p: 2 * (7 * 7 + 14) + 16 * p.leg_segments + 20 * p.back_segments,
+)
+def build_chair(p: ChairParams) -> Model:
+    """A chair: a seat on four legs and a back grown from its rear edge (paper Experiment 2)."""
+    model, seat = slab_with_legs(
+        p.seat_width,
+        p.seat_depth,
+        p.seat_thickness,
+        p.seat_height,
+        p.leg_thickness,
+        p.leg_inset,
+        p.leg_segments,
+        name="seat",
+        extra_z_cuts=(p.back_thickness,),
+    )
+    if p.back_height > 0:
+        strip = seat.select(y=(0.99, 1.0), z=(0.0, p.back_thickness / p.seat_depth))
+        rise = p.back_height / p.back_segments
+        tip = model.extrude(strip, (0.0, rise, 0.0), label="back")
+        for _ in range(p.back_segments - 1):
+            tip = model.extrude(tip, (0.0, rise, 0.0))
+    return model

@@ -1,0 +1,165 @@
+"""Every registered recipe, at its defaults and at drawn valid parameters.
+
+Parametrised over the registry, so a recipe is covered the day it is registered.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+from pydantic import ValidationError
+
+from modellib import Model, recipes
+from modellib.recipes import UnknownRecipeError
+
+NAMES = recipes.names()
+
+
+def check_solid(model: Model) -> None:
+    """The properties every recipe output must have."""
+    assert model.num_faces > 0
+    assert np.all(np.isfinite(model.vertices))
+    assert model.is_closed(), "not watertight"
+    assert model.is_manifold(), "not manifold"
+    assert model.is_consistently_oriented(), "inconsistent orientation"
+    assert model.euler_characteristic() == 2 * model.num_components()
+    assert model.signed_volume() > 0, "faces point inward"
+    assert model.vertices[:, 1].min() == pytest.approx(0.0, abs=1e-9), "not standing on y = 0"
+
+
+def check_parts(model: Model) -> None:
+    """Named parts are non-empty and nested: child ⊆ parent."""
+    assert model.selections, "a recipe names its parts"
+    for name, sel in model.selections.items():
+        mask = sel.face_mask()
+        assert mask.any(), f"part {name} is empty"
+        parent = model.named_parent(sel)
+        if parent is not None:
+            assert not np.any(mask & ~parent.face_mask()), f"{name} ⊄ {parent.name}"
+
+
+def params_strategy(recipe: recipes.Recipe) -> st.SearchStrategy[dict]:
+    """Draw values within each field's bounds (cross-field checks may still reject)."""
+    fields = {}
+    for name, prop in recipe.Params.model_json_schema()["properties"].items():
+        if prop["type"] == "integer":
+            fields[name] = st.integers(prop["minimum"], prop["maximum"])
+        elif prop["type"] == "boolean":
+            fields[name] = st.booleans()
+        else:
+            fields[name] = st.floats(prop["minimum"], prop["maximum"])
+    return st.fixed_dictionaries(fields)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_defaults_build_a_closed_named_solid(name):
+    model = recipes.build(name)
+    check_solid(model)
+    check_parts(model)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_build_is_deterministic(name):
+    a, b = recipes.build(name), recipes.build(name)
+    np.testing.assert_array_equal(a.vertices, b.vertices)
+    np.testing.assert_array_equal(a.corners, b.corners)
+    assert a.hierarchy() == b.hierarchy()
+    for part in a.selections:
+        np.testing.assert_array_equal(
+            a.selection(part).face_indices(), b.selection(part).face_indices()
+        )
+
+
+@pytest.mark.parametrize("name", NAMES)
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data())
+def test_drawn_parameters_build_valid_solids(name, data):
+    recipe = recipes.get(name)
+    values = data.draw(params_strategy(recipe))
+    try:
+        params = recipe.params(values)
+    except ValidationError:
+        assume(False)
+    model = recipe.build(params)
+    check_solid(model)
+    check_parts(model)
+    if recipe.estimate_faces is not None:
+        assert model.num_faces <= recipe.estimate_faces(params)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_schema_gives_every_field_bounds_units_and_steps(name):
+    schema = recipes.get(name).Params.model_json_schema()
+    for field, prop in schema["properties"].items():
+        for key in ("default", "description", "unit", "step"):
+            assert key in prop, f"{name}.{field} lacks {key}"
+        if prop["type"] in ("number", "integer"):
+            assert prop["minimum"] <= prop["default"] <= prop["maximum"], field
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_invalid_parameters_name_the_field(name):
+    recipe = recipes.get(name)
+    props = recipe.Params.model_json_schema()["properties"]
+    for field, prop in props.items():
+        if prop["type"] not in ("number", "integer"):
+            continue
+        for bad in (prop["maximum"] + max(1, prop["maximum"]), "tall"):
+            with pytest.raises(ValidationError) as err:
+                recipe.params({field: bad})
+            assert field in {str(loc) for e in err.value.errors() for loc in e["loc"]}
+    with pytest.raises(ValidationError) as err:
+        recipe.params({"no_such_parameter": 1})
+    assert "no_such_parameter" in str(err.value)
+    first_float = next((f for f, p in props.items() if p["type"] == "number"), None)
+    if first_float is not None:
+        for bad in (math.nan, math.inf):
+            with pytest.raises(ValidationError, match=first_float):
+                recipe.params({first_float: bad})
+
+
+def test_unknown_recipe_is_a_key_error():
+    with pytest.raises(UnknownRecipeError) as err:
+        recipes.get("unicorn")
+    assert isinstance(err.value, KeyError) and "unicorn" in str(err.value)
+
+
+# ---- table and chair (spec §5.6) -------------------------------------------------
+
+
+@settings(max_examples=10, deadline=None)
+@given(
+    length=st.floats(0.6, 3.0),
+    width=st.floats(0.5, 1.5),
+    height=st.floats(0.5, 1.1),
+    segments=st.integers(1, 5),
+)
+def test_table_matches_its_dimensions_and_face_count(length, width, height, segments):
+    model = recipes.build("table", length=length, width=width, height=height, leg_segments=segments)
+    lo, hi = model.vertices.min(axis=0), model.vertices.max(axis=0)
+    np.testing.assert_allclose(hi - lo, (length, height, width), rtol=0, atol=1e-12)
+    # a 5 × 1 × 5 block top, each leg adding 4 faces per segment
+    assert model.num_faces == 2 * (25 + 5 + 5) + 16 * segments
+    legs = [model.selection(f"leg_{i}").face_mask() for i in range(1, 5)]
+    assert not np.any(np.sum(legs, axis=0) > 1), "legs overlap"
+
+
+def test_chair_back_and_stool():
+    p = recipes.get("chair").params()
+    chair = recipes.build("chair")
+    lo, hi = chair.vertices.min(axis=0), chair.vertices.max(axis=0)
+    np.testing.assert_allclose(
+        hi - lo, (p.seat_width, p.seat_height + p.back_height, p.seat_depth), atol=1e-12
+    )
+    back = chair.selection("back")
+    assert back.bounding_box()[0][2] == pytest.approx(lo[2])  # at the rear (min z)
+    stool = recipes.build("chair", back_height=0.0)
+    assert "back" not in stool.selections
+    assert stool.vertices[:, 1].max() == pytest.approx(p.seat_height)
+    # the back region is a strip of 1 × n_x cells; its extrusion adds 2 n_x + 2 per segment
+    n_x = 3  # seat breakpoints without inset: 0, leg, w - leg, w
+    assert chair.num_faces - stool.num_faces == (2 * n_x + 2) * p.back_segments
