@@ -76,3 +76,7 @@ class MeshTooLargeError(SubdivisionError, ValueError):
 
 class ParameterError(ProcModelError, ValueError):
     """A recipe parameter is out of range or inconsistent with another."""
+
+
+class ExportError(ProcModelError, ValueError):
+    """A model cannot be exported as asked (unknown format, bad metadata or option)."""
