@@ -25,6 +25,18 @@ const sleep = ( ms ) => new Promise( ( resolve ) => setTimeout( resolve, ms ) );
 /** The server could not be reached, or a proxy in front of it says it is down. */
 class ServerLost extends Error {}
 
+/** The server is up but the build outlived its request timeout (503 with a JSON detail). */
+class ServerBusy extends Error {
+
+	constructor( detail, retryAfter ) {
+
+		super( detail );
+		this.retryAfter = retryAfter;
+
+	}
+
+}
+
 /** The server answered with an error status; `detail` is the body's `detail`. */
 class HttpError extends Error {
 
@@ -51,19 +63,20 @@ async function request( url, options = {} ) {
 			? `no answer in ${REQUEST_TIMEOUT_MS / 1000} s` : 'cannot connect' );
 
 	}
-	if ( LOST_STATUSES.has( response.status ) ) throw new ServerLost( `HTTP ${response.status}` );
-	if ( ! response.ok ) {
+	if ( response.ok ) return response;
+	let detail;
+	try {
 
-		let detail = response.statusText;
-		try {
+		detail = ( await response.json() ).detail;
 
-			detail = ( await response.json() ).detail ?? detail;
+	} catch { /* not JSON: a proxy's page, or none */ }
+	if ( response.status === 503 && detail !== undefined ) {
 
-		} catch { /* not JSON: keep the status text */ }
-		throw new HttpError( response.status, detail );
+		throw new ServerBusy( String( detail ), Number( response.headers.get( 'Retry-After' ) ) || RETRY_MIN_MS / 1000 );
 
 	}
-	return response;
+	if ( LOST_STATUSES.has( response.status ) ) throw new ServerLost( `HTTP ${response.status}` );
+	throw new HttpError( response.status, detail ?? response.statusText );
 
 }
 
@@ -174,7 +187,7 @@ function showStats() {
 
 }
 
-/** banner kind: "lost" (server gone, retrying) or "error" (a request failed). */
+/** Banner kind: "lost" (server gone, probing), "busy" (build still running) or "error". */
 function showBanner( kind, message ) {
 
 	const banner = $( '#banner' );
@@ -342,12 +355,8 @@ async function pump() {
 		} catch ( error ) {
 
 			if ( ! ( error instanceof HttpError ) ) lastJob = null; // worth sending again
-			outcome = failed( error, 'model', () => {
-
-				pending ??= job;
-				if ( ! inFlight ) pump();
-
-			} );
+			// A retry sends the current parameters, never this job's (they may be older).
+			outcome = failed( error, 'model', () => job.generation === generation && send() );
 
 		}
 		inFlight = false;
@@ -406,6 +415,7 @@ async function generate( job ) {
 	state.shown = { recipe: job.recipe, params: JSON.parse( job.body ), key: stats.key, asset: gltf.asset };
 	panel.showErrors( new Map(), linkNotes );
 	hideBanner( 'error' );
+	hideBanner( 'busy' );
 	showStats();
 	updateDownloads();
 	return 'ready';
@@ -415,11 +425,16 @@ async function generate( job ) {
 /**
  * Report a failed request and return the status to show. A lost server shows the
  * banner and, once it answers again, runs `retry` (the newest one of each `kind`);
- * a 422 is shown at the controls.
+ * a busy one runs it after its Retry-After; a 422 is shown at the controls.
  */
 function failed( error, kind, retry ) {
 
-	if ( error instanceof ServerLost ) {
+	if ( error instanceof ServerBusy ) {
+
+		showBanner( 'busy', `The model is taking a while to build; trying again in ${error.retryAfter} s…` );
+		if ( retry ) setTimeout( retry, error.retryAfter * 1000 );
+
+	} else if ( error instanceof ServerLost ) {
 
 		showBanner( 'lost', `Lost contact with the procmod server (${error.message}). Retrying…` );
 		resumes.set( kind, retry );
