@@ -7,7 +7,7 @@ boundary or the border of R, so no T-junction can appear). Faces outside R are
 copied unchanged. Positions blend a flat and a smooth rule,
 ``P = (1 - s) P0 + s P1``, reading old positions only. This module owns the
 kernel `sqrt2_step`, the face-count prediction `predict_num_faces` and the
-valence table of the vertex rule.
+checks of its parameters (`check_smoothness`, `check_beta`).
 """
 
 from __future__ import annotations
@@ -61,6 +61,15 @@ def sqrt2_step(
     topology: Topology | None = None,
 ) -> Sqrt2Result:
     """Apply one level of √2 subdivision to the faces of ``region``.
+
+    Topology (spec §1.3): an edge a-b with both faces in R becomes the quad
+    ``(a, p_F2, b, p_F1)``, where F1 is the lower-numbered face and holds the
+    half-edge a -> b; an edge with one face F in R becomes the triangle
+    ``(a, b, p_F)``. Geometry (§1.4), from old positions only: a face point is the
+    centroid (smooth) blended with, for a `diagonal` quad, the midpoint of slots 0
+    and 2 (flat); an old vertex that is off the mesh boundary and has all its faces
+    in R moves to ``(1 - s β_n) v + (s β_n / n) Σ v_j`` over its n edge-neighbours;
+    every other old vertex stays bit-identical.
 
     Parameters
     ----------
@@ -197,6 +206,8 @@ def predict_num_faces(topology: Topology, region: np.ndarray | None = None, leve
     -------
     int
     """
+    if isinstance(levels, bool) or not isinstance(levels, (int, np.integer)) or levels < 0:
+        raise ValueError(f"levels: must be an integer >= 0, got {levels!r}")
     if levels == 0:
         return topology.num_faces
     in_r = _region_mask(region, topology.num_faces)

@@ -404,6 +404,11 @@ def test_output_is_deterministic():
     b, rb = step(tuple(np.copy(x) for x in mesh), region=region.copy(), smoothness=0.4)
     for x, y in zip((*a, ra.parents), (*b, rb.parents), strict=True):
         assert x.dtype == y.dtype and x.tobytes() == y.tobytes()
+    # the uniform fast path equals the adaptive path with every face selected
+    c, rc = step(mesh, smoothness=0.4)
+    d, rd = step(mesh, region=np.ones(len(mesh[2]) - 1, bool), smoothness=0.4)
+    for x, y in zip((*c, rc.parents), (*d, rd.parents), strict=True):
+        assert x.dtype == y.dtype and x.tobytes() == y.tobytes()
 
 
 # ---- Model.subdivide: labels, levels, budget ------------------------------------------
