@@ -403,6 +403,7 @@ async function generate( job ) {
 	stats.key = contentKey( headers );
 
 	viewer.setContent( gltf.scene, { frame: frameNext } );
+	document.body.classList.add( 'has-model' );
 	frameNext = false;
 	const scene = viewer.sceneStats();
 	stats.triangles = scene.triangles;
