@@ -167,7 +167,10 @@ def sqrt2_step(
     # ---- geometry -------------------------------------------------------------------
     r_vertex = corners[r_corner]
     r_sizes = np.diff(r_offsets)
-    points = grouping.segment_sum(vertices.take(r_vertex, axis=0), r_offsets) / r_sizes[:, None]
+    out_vertices = np.empty((num_vertices + len(r_sizes), 3))
+    points = out_vertices[num_vertices:]
+    sums = grouping.segment_sum(vertices.take(r_vertex, axis=0), r_offsets)
+    np.divide(sums, r_sizes[:, None], out=points)
     if s < 1.0:
         flat = np.flatnonzero(diagonal[r_faces])
         if len(flat):
@@ -177,14 +180,20 @@ def sqrt2_step(
             )
             points[flat] = mid if s == 0.0 else (1.0 - s) * mid + s * points[flat]
 
-    moved = vertices
+    out_vertices[:num_vertices] = vertices
     if s > 0.0:
         boundary = h0[~two]
         fixed = np.concatenate([corners[boundary], corners[nxt[boundary]], corners[kept_corner]])
-        moved = _smooth_vertices(vertices, r_vertex, corners[nxt[r_corner]], fixed, s, weights)
-    return Sqrt2Result(
-        np.concatenate([moved, points]), out_corners, out_offsets, parents, out_diagonal
-    )
+        _smooth_vertices(
+            out_vertices[:num_vertices],
+            vertices,
+            r_vertex,
+            corners[nxt[r_corner]],
+            fixed,
+            s,
+            weights,
+        )
+    return Sqrt2Result(out_vertices, out_corners, out_offsets, parents, out_diagonal)
 
 
 def predict_num_faces(topology: Topology, region: np.ndarray | None = None, levels: int = 1) -> int:
@@ -272,19 +281,21 @@ def check_beta(beta: Mapping[int, float] | None) -> dict[int, float]:
 
 
 def _smooth_vertices(
+    moved: np.ndarray,
     vertices: np.ndarray,
     tail: np.ndarray,
     head: np.ndarray,
     fixed: np.ndarray,
     s: float,
     weights: dict[int, float],
-) -> np.ndarray:
-    """Old vertices (V, 3) after the vertex rule: eligible ones move, the others stay.
+) -> None:
+    """Apply the vertex rule to ``moved`` (V, 3), a copy of ``vertices``, in place.
 
     ``tail``/``head`` (H,) are the end vertices of the half-edges of R's faces and
     ``fixed`` the vertices on a mesh boundary or in a face outside R. A vertex of R
-    that is not fixed has all its outgoing half-edges in R's faces, so the heads
-    summed per tail give its full 1-ring ``Σ v_j`` and their count its valence n.
+    that is not fixed is eligible: all its outgoing half-edges lie in R's faces, so
+    the heads summed per tail give its full 1-ring ``Σ v_j`` and their count its
+    valence n. Other vertices keep their position.
     """
     num_vertices = len(vertices)
     valence = np.bincount(tail, minlength=num_vertices)
@@ -299,12 +310,10 @@ def _smooth_vertices(
     w = s * table[n]
     if len(idx) == num_vertices:  # uniform on a closed mesh: skip the gathers
         idx = slice(None)
-    moved = vertices.copy()
     for k in range(3):
         coord = np.ascontiguousarray(vertices[:, k])
         ring = np.bincount(tail, weights=coord.take(head), minlength=num_vertices)
         moved[idx, k] = (1.0 - w) * coord[idx] + (w / n) * ring[idx]
-    return moved
 
 
 def _check_diagonal(diagonal: np.ndarray, sizes: np.ndarray) -> np.ndarray:
