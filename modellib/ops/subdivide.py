@@ -20,7 +20,13 @@ from numbers import Real
 import numpy as np
 
 from .. import grouping
-from ..errors import EmptySelectionError, InvalidFaceError, NonManifoldError, OrientationError
+from ..errors import (
+    EmptySelectionError,
+    InvalidFaceError,
+    InvalidMeshError,
+    NonManifoldError,
+    OrientationError,
+)
 from ..topology import Topology
 
 DEFAULT_BETA = 0.5
@@ -98,6 +104,11 @@ def sqrt2_step(
     """
     s = check_smoothness(smoothness)
     weights = check_beta(beta)
+    vertices = np.asarray(vertices, dtype=np.float64)
+    if vertices.ndim != 2 or vertices.shape[1] != 3:
+        raise InvalidMeshError(f"vertices: expected shape (V, 3), got {vertices.shape}")
+    corners = np.asarray(corners, dtype=np.int64)
+    offsets = np.asarray(offsets, dtype=np.int64)
     num_vertices = len(vertices)
     num_faces = len(offsets) - 1
     topo = Topology(num_vertices, corners, offsets) if topology is None else topology

@@ -14,6 +14,7 @@ from scipy.signal import convolve2d
 from modellib import Model
 from modellib.errors import (
     EmptySelectionError,
+    InvalidMeshError,
     MeshTooLargeError,
     NonManifoldError,
     OrientationError,
@@ -525,6 +526,8 @@ def test_kernel_rejects_bad_meshes():
     flipped[:4] = flipped[:4][::-1]
     with pytest.raises(OrientationError, match="same direction"):
         sqrt2_step(v, flipped, offsets, diagonal)
+    with pytest.raises(InvalidMeshError, match="vertices"):
+        sqrt2_step(v[:, :2], corners, offsets, diagonal)
 
 
 @pytest.mark.parametrize(
