@@ -196,9 +196,13 @@ class Topology:
 
 def face_area_vectors(vertices: np.ndarray, corners: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     """Newell area vectors (F, 3): direction = outward normal, length = area (planar faces)."""
-    p = vertices[corners]
-    q = p[grouping.next_in_segment(offsets)]
-    return 0.5 * grouping.segment_sum(np.cross(p, q), offsets)
+    nxt = grouping.next_in_segment(offsets)
+    cols = [vertices[:, i][corners] for i in range(3)]
+    out = np.empty((len(offsets) - 1, 3))
+    for i in range(3):  # component i of sum(p x q), one contiguous column at a time
+        a, b = cols[(i + 1) % 3], cols[(i + 2) % 3]
+        out[:, i] = grouping.segment_sum(a * b[nxt] - b * a[nxt], offsets)
+    return 0.5 * out
 
 
 def face_normals(vertices: np.ndarray, corners: np.ndarray, offsets: np.ndarray) -> np.ndarray:
