@@ -1,0 +1,513 @@
+"""Curve shaping (paper §3.3, §4.2 "Curve Shaping Tool"; spec §4.4): the kernel behind
+`Model.shape_to_curve`.
+
+The selected region is displaced onto the surface swept by a curve along a
+projection vector. In the plane perpendicular to the projection, with in-plane
+axes ê1 (the displacement) and ê2 (the "height"), every vertex's displacement
+line is horizontal, so meeting the projected curve is a 1-D problem: find where
+the curve's height equals the vertex's. The default method crosses the lines
+with a dense polyline of the curve (vertex heights are sorted and each segment
+takes the contiguous run of heights it spans, so no vertex × segment matrix is
+built) and refines each crossing by bisection on the exact polynomial piece.
+The paper's recursive two-chord method is kept for fidelity and comparison.
+Only the ê1 coordinate of a vertex changes; topology and labels never do.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from .. import grouping
+from ..curves import Curve
+from ..errors import (
+    CurveError,
+    CurveMissError,
+    DegenerateCurveError,
+    EmptySelectionError,
+    OrientationError,
+)
+from ..topology import face_area_vectors
+
+VERTEX_RULES = ("facing", "extreme", "proportional")
+MISS_RULES = ("keep", "clamp", "raise")
+METHODS = ("polyline", "recursive")
+FACING_MIN_COS = 0.5  # a face faces the side when its normal is within 60° of it
+MAX_PAIRS = 4_000_000  # bound on the (vertex, segment) candidate pairs held at once
+_MAX_HALVINGS = 60
+
+
+@dataclass(frozen=True)
+class ShapeReport:
+    """What one shaping did.
+
+    Attributes
+    ----------
+    moved : int
+        Vertices given a position on the curve (or, with ``on_miss="clamp"``, on its
+        vertical extension); one already there counts, with distance 0.
+    missed : int
+        Chosen vertices whose line does not meet the curve (clamped ones included).
+    max_displacement : float
+        Largest distance a vertex moved; 0.0 when none moved.
+    """
+
+    moved: int
+    missed: int
+    max_displacement: float
+
+
+class ShapeResult(NamedTuple):
+    """Output of `shape_to_curve`: new ``vertices`` (V, 3) float64 and the `ShapeReport`."""
+
+    vertices: np.ndarray
+    report: ShapeReport
+
+
+def shape_to_curve(
+    points: np.ndarray,
+    corners: np.ndarray,
+    offsets: np.ndarray,
+    region: np.ndarray,
+    curve: Curve,
+    projection: object,
+    displacement: object,
+    /,
+    *,
+    vertices: str = "facing",
+    on_miss: str = "keep",
+    method: str = "polyline",
+    side: object = None,
+    samples: int = 512,
+    tol: float = 1e-9,
+) -> ShapeResult:
+    """Displace the region's vertices onto the surface swept by ``curve`` along ``projection``.
+
+    Frame: k̂ = projection/|projection|, ê1 = the unit part of ``displacement``
+    perpendicular to k̂ (any component along k̂ is ignored), ê2 = k̂ × ê1. A vertex
+    at (s, h) = (x·ê1, x·ê2) moves along ê1 to the crossing of its line with the
+    projected curve that is nearest to it; its coordinates along k̂ and ê2 are kept
+    (exactly, when ê1 is a coordinate axis).
+
+    Parameters
+    ----------
+    points : (V, 3) float64 vertex positions (positional; the keyword ``vertices``
+        is the vertex rule)
+    corners : (C,) int64 vertex of each face corner
+    offsets : (F + 1,) int64 CSR face offsets
+    region : (F,) bool mask of the selected faces
+    curve : `modellib.curves.Curve` (`Bezier` or `BSpline`)
+    projection : (3,) finite non-zero sweep direction
+    displacement : (3,) finite non-zero direction of motion, not parallel to ``projection``
+    vertices : {"facing", "extreme", "proportional"}
+        Which vertices move, on side σ of the selection (see ``side``):
+        "facing" - vertices of region faces whose unit normal n has σ n·ê1 >= 0.5
+        (the paper's boundary primitives); "extreme" - vertices with
+        σ s >= max(σ s) - ε, the outermost plane; "proportional" - every vertex with
+        σ (s - c) > 0, mapped by s' = c + (s - c)(s_curve(h) - c)/(s_ext - c), where c
+        is the centre and s_ext the σ-extreme of the region along ê1, so extreme
+        vertices land on the curve and inner ones scale without folding over.
+    on_miss : {"keep", "clamp", "raise"}
+        A vertex whose line misses the curve is left in place, moved to the ê1
+        coordinate of the curve end nearest in height, or raises `CurveMissError`.
+    method : {"polyline", "recursive"}
+        "polyline" crosses a polyline of ``samples`` segments (plus the curve's
+        breaks) and bisects on the exact piece; "recursive" is the paper's greedy
+        two-chord descent in lockstep, which can take a far crossing on curves that
+        are not monotone in height.
+    side : (3,) or None
+        The region side to shape: σ = sign(side·ê1). None picks the side the curve
+        lies on: σ = sign(mean curve s - c).
+    samples : int >= 2 polyline segments
+    tol : float in (0, 1), relative to the extent ``L`` of the curve and region in
+        the plane; ε = tol·L is the height tolerance (curve ends included) and
+        crossings are refined to well within ε.
+
+    Returns
+    -------
+    ShapeResult
+        New vertices (V, 3) and the `ShapeReport`.
+
+    Raises
+    ------
+    ValueError
+        An unknown option value, bad ``samples``/``tol`` or a malformed ``region``.
+    CurveError
+        A zero or non-finite vector, a displacement parallel to the projection, an
+        ambiguous side, or a "proportional" request the curve would fold.
+    DegenerateCurveError
+        The curve projects to a single point.
+    EmptySelectionError
+        ``region`` holds no face.
+    OrientationError
+        "facing" on a region whose faces point inward (an inverted mesh): the
+        area-weighted flux Σ (A_f·ê1)(s_f - c) is negative.
+    CurveMissError
+        ``on_miss="raise"`` and some chosen vertex misses the curve.
+    """
+    for name, value, allowed in (
+        ("vertices", vertices, VERTEX_RULES),
+        ("on_miss", on_miss, MISS_RULES),
+        ("method", method, METHODS),
+    ):
+        if value not in allowed:
+            raise ValueError(f"{name}: expected one of {allowed}, got {value!r}")
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
+        raise ValueError(f"samples: expected an integer >= 2, got {samples!r}")
+    if not isinstance(tol, (int, float, np.floating)) or not 0.0 < tol < 1.0:
+        raise ValueError(f"tol: expected a number in (0, 1), got {tol!r}")
+    if not isinstance(curve, Curve):
+        raise CurveError(f"curve: expected a modellib.curves Bezier or BSpline, got {curve!r}")
+    e1, e2 = _frame(projection, displacement)
+    mask = np.asarray(region)
+    if mask.dtype != bool or mask.shape != (len(offsets) - 1,):
+        raise ValueError(f"region: expected an ({len(offsets) - 1},) bool face mask")
+    if not mask.any():
+        raise EmptySelectionError("region: the selection has no faces to shape")
+
+    element, sub_offsets = grouping.select_segments(offsets, mask)
+    sub_corners = corners[element]
+    used = np.zeros(len(points), dtype=bool)
+    used[sub_corners] = True
+    vids = np.flatnonzero(used)
+    s = points[vids] @ e1
+    h = points[vids] @ e2
+
+    u = np.union1d(np.linspace(0.0, 1.0, int(samples) + 1), curve.breaks)
+    polyline = curve(u)
+    cs, ch = polyline @ e1, polyline @ e2
+    if max(np.ptp(cs), np.ptp(ch)) <= 1e-12 * np.abs(polyline).max():
+        raise DegenerateCurveError(
+            "curve: projects to a single point on the plane perpendicular to projection"
+        )
+    extent = max(
+        max(s.max(), cs.max()) - min(s.min(), cs.min()),
+        max(h.max(), ch.max()) - min(h.min(), ch.min()),
+    )
+    eps = tol * extent
+    centre = 0.5 * (s.min() + s.max())
+    sigma = _side(side, e1, cs, centre, extent)
+
+    if vertices == "facing":
+        lookup = np.empty(len(points), dtype=np.int64)
+        lookup[vids] = np.arange(len(vids))
+        local = lookup[sub_corners]
+        chosen = _facing(points, sub_corners, sub_offsets, local, s, centre, sigma, e1, eps)
+        query = s[chosen]
+    elif vertices == "extreme":
+        chosen = np.flatnonzero(sigma * s >= (sigma * s).max() - eps)
+        query = s[chosen]
+    else:
+        s_ext = s.max() if sigma > 0 else s.min()
+        if abs(s_ext - centre) <= eps:
+            raise CurveError(
+                "region: has no extent along displacement, so 'proportional' cannot scale it"
+            )
+        chosen = np.flatnonzero(sigma * (s - centre) > 0)
+        query = np.full(len(chosen), s_ext)
+
+    height = h[chosen]
+    if method == "polyline":
+        seg = _polyline_segments(cs, ch, height, query, eps)
+        hit = seg >= 0
+        target = np.empty(len(chosen))
+        target[hit] = _refine(curve, u, cs, ch, e1, e2, seg[hit], height[hit], eps)
+    else:
+        hit, target = _recursive(curve, e1, e2, height, query, eps)
+
+    miss = ~hit
+    if miss.any() and on_miss == "raise":
+        first = int(np.argmax(miss))
+        raise CurveMissError(
+            f"curve: {int(miss.sum())} of {len(chosen)} vertex lines miss it; the first is "
+            f"vertex {vids[chosen[first]]} at height {height[first]:.6g} (the curve spans "
+            f"heights {ch.min():.6g} to {ch.max():.6g})"
+        )
+    if on_miss == "clamp":
+        nearer_end = np.abs(height[miss] - ch[0]) <= np.abs(height[miss] - ch[-1])
+        target[miss] = np.where(nearer_end, cs[0], cs[-1])
+        move = np.ones(len(chosen), dtype=bool)
+    else:
+        move = hit
+    chosen, target = chosen[move], target[move]
+
+    if vertices == "proportional":
+        folded = sigma * (target - centre) <= 0
+        if folded.any():
+            first = int(np.argmax(folded))
+            raise CurveError(
+                f"curve: reaches the region's centre line at height {h[chosen[first]]:.6g}, "
+                "so 'proportional' would fold the region over; keep the curve on one side"
+            )
+        target = centre + (s[chosen] - centre) * (target - centre) / (s_ext - centre)
+
+    out = np.array(points, dtype=np.float64)
+    ids = vids[chosen]
+    axis = np.flatnonzero(e1)
+    if len(axis) == 1:  # ê1 = ±e_i: assign the coordinate, so the result is exact
+        out[ids, axis[0]] = target * e1[axis[0]]
+    else:
+        out[ids] += (target - s[chosen])[:, None] * e1
+    moved_by = np.abs(target - s[chosen])
+    report = ShapeReport(
+        moved=len(chosen),
+        missed=int(miss.sum()),
+        max_displacement=float(moved_by.max()) if len(chosen) else 0.0,
+    )
+    return ShapeResult(out, report)
+
+
+def _vector(value: object, name: str) -> np.ndarray:
+    try:
+        v = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise CurveError(f"{name}: expected a 3-vector of numbers, got {value!r}") from None
+    if v.shape != (3,):
+        raise CurveError(f"{name}: expected shape (3,), got {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise CurveError(f"{name}: must be finite, got {value!r}")
+    if not np.any(v):
+        raise CurveError(f"{name}: must be non-zero")
+    return v
+
+
+def _frame(projection: object, displacement: object) -> tuple[np.ndarray, np.ndarray]:
+    """In-plane unit axes ê1 (displacement) and ê2 = k̂ × ê1 (height), each (3,)."""
+    k = _vector(projection, "projection")
+    k = k / np.linalg.norm(k)
+    d = _vector(displacement, "displacement")
+    d_plane = d - (d @ k) * k
+    norm = np.linalg.norm(d_plane)
+    if norm < 1e-9 * np.linalg.norm(d):
+        raise CurveError("displacement: must not be parallel to projection")
+    e1 = d_plane / norm
+    return e1, np.cross(k, e1)
+
+
+def _side(side: object, e1: np.ndarray, cs: np.ndarray, centre: float, extent: float) -> float:
+    """σ = ±1, the side of the region being shaped."""
+    if side is not None:
+        v = _vector(side, "side")
+        along = float(v @ e1)
+        if abs(along) <= 1e-9 * np.linalg.norm(v):
+            raise CurveError("side: must not be perpendicular to displacement")
+        return math.copysign(1.0, along)
+    offset = float(cs.mean() - centre)
+    if abs(offset) <= 1e-9 * extent:
+        raise CurveError(
+            "side: ambiguous, the curve is centred on the region along displacement; pass side="
+        )
+    return math.copysign(1.0, offset)
+
+
+def _facing(
+    points: np.ndarray,
+    sub_corners: np.ndarray,
+    sub_offsets: np.ndarray,
+    local: np.ndarray,
+    s: np.ndarray,
+    centre: float,
+    sigma: float,
+    e1: np.ndarray,
+    eps: float,
+) -> np.ndarray:
+    """Indices into the region's vertices of those on a face facing side σ.
+
+    ``local`` (C_r,) maps each region corner to its region-vertex index.
+    """
+    area = face_area_vectors(points, sub_corners, sub_offsets)
+    along = area @ e1
+    size = np.linalg.norm(area, axis=1)
+    sizes = np.diff(sub_offsets)
+    face_s = grouping.segment_sum(s[local], sub_offsets) / sizes
+    # divergence theorem: for outward faces this flux is the enclosed volume (> 0)
+    flux = float(along @ (face_s - centre))
+    if flux < -eps * np.abs(along).sum():
+        raise OrientationError(
+            "region: its faces point inward along displacement (the mesh looks inverted), "
+            "so 'facing' would shape the wrong side"
+        )
+    facing = sigma * along >= FACING_MIN_COS * size
+    facing &= size > 0
+    chosen = np.zeros(len(s), dtype=bool)
+    chosen[local[np.repeat(facing, sizes)]] = True
+    return np.flatnonzero(chosen)
+
+
+def _polyline_segments(
+    cs: np.ndarray, ch: np.ndarray, height: np.ndarray, query: np.ndarray, eps: float
+) -> np.ndarray:
+    """For each horizontal line, the crossed polyline segment nearest its query point.
+
+    Parameters
+    ----------
+    cs, ch : (M + 1,) polyline coordinates along ê1 and ê2
+    height : (N,) line heights
+    query : (N,) ê1 coordinate the crossing should be nearest to
+    eps : height tolerance; a segment spans [min h - eps, max h + eps]; horizontal
+        segments are skipped (their ends are shared with crossing neighbours)
+
+    Returns
+    -------
+    (N,) int64 segment index, -1 where the line crosses no segment. A segment that
+    truly spans the height beats one within ε of it; ties go to the lowest index.
+    """
+    m = len(ch) - 1
+    n = len(height)
+    h0, h1 = ch[:-1], ch[1:]
+    order = np.argsort(height, kind="stable")
+    sorted_h = height[order]
+    start = np.searchsorted(sorted_h, np.minimum(h0, h1) - eps, "left")
+    stop = np.searchsorted(sorted_h, np.maximum(h0, h1) + eps, "right")
+    count = np.where(h0 != h1, stop - start, 0)
+    ends = np.cumsum(count)
+    best = np.full(n, np.inf)
+    seg = np.full(n, -1, dtype=np.int64)
+    penalty = 1.0 + 2.0 * (max(cs.max(), query.max()) - min(cs.min(), query.min()))
+    j0 = 0
+    while j0 < m:
+        done = ends[j0 - 1] if j0 else 0
+        j1 = max(int(np.searchsorted(ends, done + MAX_PAIRS, "right")), j0 + 1)
+        js = np.arange(j0, j1)
+        pair_seg = np.repeat(js, count[js])
+        first = grouping.sizes_to_offsets(count[js])[:-1]
+        pos = np.arange(len(pair_seg)) - np.repeat(first - start[js], count[js])
+        q = order[pos]
+        tau = (height[q] - h0[pair_seg]) / (h1 - h0)[pair_seg]
+        inside = (tau >= 0) & (tau <= 1)
+        tau = np.clip(tau, 0.0, 1.0)
+        dist = np.abs(cs[pair_seg] + tau * (cs[pair_seg + 1] - cs[pair_seg]) - query[q])
+        dist[~inside] += penalty  # a true crossing beats one within ε of a segment
+        chunk_best = np.full(n, np.inf)
+        np.minimum.at(chunk_best, q, dist)
+        win = dist == chunk_best[q]
+        chunk_seg = np.full(n, m, dtype=np.int64)
+        np.minimum.at(chunk_seg, q[win], pair_seg[win])
+        better = chunk_best < best  # strict: an earlier (lower) segment keeps a tie
+        best[better] = chunk_best[better]
+        seg[better] = chunk_seg[better]
+        j0 = j1
+    return seg
+
+
+def _horner(coef: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Evaluate polynomials ``sum_m coef[m] t^m``; coef (d + 1, N), t (N,)."""
+    value = coef[-1].copy()
+    for row in coef[-2::-1]:
+        value *= t
+        value += row
+    return value
+
+
+def _refine(
+    curve: Curve,
+    u: np.ndarray,
+    cs: np.ndarray,
+    ch: np.ndarray,
+    e1: np.ndarray,
+    e2: np.ndarray,
+    seg: np.ndarray,
+    height: np.ndarray,
+    eps: float,
+) -> np.ndarray:
+    """ê1 coordinate where the exact curve reaches ``height`` (N,) inside segment ``seg`` (N,).
+
+    No segment straddles a break, so on segment j the curve is one polynomial; its
+    Taylor expansion at u_j in t = (u - u_j)/(u_{j+1} - u_j) in [0, 1] is exact and
+    well conditioned. The sign change of g(t) = h(t) - height is bisected until every
+    bracket is straight, i.e. g at its midpoint is within ε/100 of the chord through its
+    ends; the last bracket is then interpolated linearly, which leaves the moved point
+    about that close to the curve. A line within ε of the segment but not truly
+    crossing it takes the nearer end.
+    """
+    width = np.diff(u)
+    coef_s = np.empty((curve.degree + 1, len(width)))  # row m: coefficient of t^m per segment
+    coef_h = np.empty_like(coef_s)
+    coef_s[0], coef_h[0] = cs[:-1], ch[:-1]
+    for m in range(1, curve.degree + 1):
+        derivative = curve(u[:-1], nu=m) * (width**m / math.factorial(m))[:, None]
+        coef_s[m], coef_h[m] = derivative @ e1, derivative @ e2
+    g_lo = ch[seg] - height
+    g_hi = ch[seg + 1] - height
+    t = np.where(g_lo**2 <= g_hi**2, 0.0, 1.0)
+    idx = np.flatnonzero(g_lo * g_hi <= 0)
+    coef, target = coef_h[:, seg[idx]], height[idx]
+    g_lo, g_hi = g_lo[idx], g_hi[idx]
+    lo, w = np.zeros(len(idx)), 1.0
+    for _ in range(_MAX_HALVINGS if len(idx) else 0):
+        w *= 0.5
+        mid = lo + w
+        g = _horner(coef, mid)
+        g -= target
+        bend = np.abs(g - 0.5 * (g_lo + g_hi)).max()
+        upper = g * g_lo > 0  # the root is in the upper half
+        lo += w * upper
+        g_lo += (g - g_lo) * upper
+        g_hi += (g - g_hi) * ~upper
+        if bend <= 0.01 * eps:
+            break
+    span = g_hi - g_lo
+    frac = np.divide(-g_lo, span, out=np.full_like(span, 0.5), where=span != 0)
+    t[idx] = lo + w * np.clip(frac, 0.0, 1.0)
+    return _horner(coef_s[:, seg], t)
+
+
+def _chord(
+    sa: np.ndarray,
+    ha: np.ndarray,
+    sb: np.ndarray,
+    hb: np.ndarray,
+    height: np.ndarray,
+    eps: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Cross horizontal lines with chords (sa, ha)-(sb, hb), all (N,).
+
+    Returns ``(hit, s, gap)``: whether the height lies within ε of the chord's span,
+    the ê1 coordinate of the crossing (clamped to the chord), and the height gap.
+    """
+    gap = np.maximum(np.maximum(np.minimum(ha, hb) - height, height - np.maximum(ha, hb)), 0.0)
+    dh = hb - ha
+    tau = np.clip((height - ha) / np.where(dh != 0, dh, 1.0), 0.0, 1.0)
+    tau[dh == 0] = 0.5
+    return gap <= eps, sa + tau * (sb - sa), gap
+
+
+def _recursive(
+    curve: Curve,
+    e1: np.ndarray,
+    e2: np.ndarray,
+    height: np.ndarray,
+    query: np.ndarray,
+    eps: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The paper's method: halve [u0, u1], keep the chord hit nearest the query point
+    (or, if neither spans the height, the one nearer in height), in lockstep for all
+    lines, until every chord is shorter than ε/100. Only the final chord is tested
+    with the tolerance ε.
+
+    Returns ``(hit (N,) bool, s (N,))`` from the final chord.
+    """
+    n = len(height)
+    ends = curve(np.array([0.0, 1.0]))
+    u0, u1 = np.zeros(n), np.ones(n)
+    s0, h0 = np.full(n, ends[0] @ e1), np.full(n, ends[0] @ e2)
+    s1, h1 = np.full(n, ends[1] @ e1), np.full(n, ends[1] @ e2)
+    for _ in range(_MAX_HALVINGS):
+        if not n or np.hypot(s1 - s0, h1 - h0).max() <= 0.01 * eps:
+            break
+        um = 0.5 * (u0 + u1)
+        p = curve(um)
+        sm, hm = p @ e1, p @ e2
+        _, at_a, gap_a = _chord(s0, h0, sm, hm, height, eps)
+        _, at_b, gap_b = _chord(sm, hm, s1, h1, height, eps)
+        near_a = np.abs(at_a - query) <= np.abs(at_b - query)
+        take_a = np.where((gap_a == 0) & (gap_b == 0), near_a, gap_a <= gap_b)
+        u1 = np.where(take_a, um, u1)
+        s1, h1 = np.where(take_a, sm, s1), np.where(take_a, hm, h1)
+        u0 = np.where(take_a, u0, um)
+        s0, h0 = np.where(take_a, s0, sm), np.where(take_a, h0, hm)
+    hit, at, _ = _chord(s0, h0, s1, h1, height, eps)
+    return hit, at
