@@ -1,0 +1,77 @@
+"""Model export: the table of file formats and one `export` entry point.
+
+`FORMATS` is the single place that names a format, its media type, its file
+extension and its writer; the service, the command line and the tests read it.
+Every writer is ``writer(model, *, metadata=None) -> bytes``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from ..errors import ExportError
+from .formats import to_obj, to_ply, to_stl
+from .gltf import to_glb, to_gltf
+from .parts import CREASE_ANGLE, PartMeshes, Parts, assign_parts, split_parts
+
+if TYPE_CHECKING:
+    from ..model import Model
+
+
+@dataclass(frozen=True)
+class Format:
+    """A file format: its name, media type, file extension (with the dot) and writer."""
+
+    name: str
+    media_type: str
+    extension: str
+    writer: Callable[..., bytes]
+
+
+FORMATS: dict[str, Format] = {
+    f.name: f
+    for f in (
+        Format("glb", "model/gltf-binary", ".glb", to_glb),
+        Format("gltf", "model/gltf+json", ".gltf", to_gltf),
+        Format("obj", "model/obj", ".obj", to_obj),
+        Format("stl", "model/stl", ".stl", to_stl),
+        Format("ply", "application/ply", ".ply", to_ply),
+    )
+}
+
+
+def get_format(format: str | Format) -> Format:
+    """The `Format` named ``format`` (a `Format` passes through); `ExportError` if unknown."""
+    if isinstance(format, Format):
+        return format
+    found = FORMATS.get(format) if isinstance(format, str) else None
+    if found is None:
+        raise ExportError(f"format: unknown format {format!r}; choose one of {', '.join(FORMATS)}")
+    return found
+
+
+def export(
+    model: Model, format: str | Format, *, metadata: Mapping[str, Any] | None = None
+) -> bytes:
+    """Encode ``model`` in ``format`` (a name in `FORMATS` or a `Format`)."""
+    return get_format(format).writer(model, metadata=metadata)
+
+
+__all__ = [
+    "CREASE_ANGLE",
+    "FORMATS",
+    "Format",
+    "PartMeshes",
+    "Parts",
+    "assign_parts",
+    "export",
+    "get_format",
+    "split_parts",
+    "to_glb",
+    "to_gltf",
+    "to_obj",
+    "to_ply",
+    "to_stl",
+]

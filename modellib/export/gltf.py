@@ -1,0 +1,247 @@
+"""glTF 2.0 export, binary (GLB) and JSON, with the model's part hierarchy.
+
+The document is built with pygltflib. Its node tree is the part tree of
+`modellib.export.parts`: a root node named after the model, then one node per
+named selection under its nearest named ancestor, each node named after its
+selection. Every part with faces has a mesh of its own (one triangle primitive
+with ``POSITION``, ``NORMAL`` and the smallest index type that fits) and a PBR
+material from a fixed palette, so viewers show named, separately selectable
+parts. All bytes are a function of the model and the metadata: no timestamps,
+no unordered containers.
+
+Extras (free JSON the viewer and other tools read):
+
+- ``asset.extras``: the ``metadata`` mapping (recipe, recipe_version, params, key);
+- node ``extras``: ``name`` (the selection name, which loaders may sanitise in
+  the node name), ``labels`` (named selections holding faces of the part) and
+  ``faces`` (the part's face count).
+"""
+
+from __future__ import annotations
+
+import base64
+import colorsys
+import json
+import struct
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pygltflib as gl
+
+import modellib
+
+from .parts import (
+    CREASE_ANGLE,
+    PartMeshes,
+    Parts,
+    assign_parts,
+    check_metadata,
+    part_meshes,
+    root_name,
+)
+
+if TYPE_CHECKING:
+    from ..model import Model
+
+_GLB_MAGIC = b"glTF"
+_GLB_VERSION = 2
+_CHUNK_JSON = 0x4E4F534A
+_CHUNK_BIN = 0x004E4942
+_ALIGN = 4
+#: (largest vertex count, numpy dtype, glTF componentType); the largest value of a
+#: type is reserved for primitive restart, so n vertices need n - 1 < max.
+_INDEX_TYPES = (
+    (0xFF, np.uint8, gl.UNSIGNED_BYTE),
+    (0xFFFF, np.uint16, gl.UNSIGNED_SHORT),
+    (0xFFFFFFFF, np.uint32, gl.UNSIGNED_INT),
+)
+_ROOT_COLOR = (0.8, 0.8, 0.8)
+_GOLDEN = 0.6180339887498949
+
+
+def to_glb(
+    model: Model, *, metadata: Mapping[str, Any] | None = None, crease_angle: float = CREASE_ANGLE
+) -> bytes:
+    """The model as a binary glTF (GLB) file.
+
+    Parameters
+    ----------
+    model : Model
+    metadata : JSON-serialisable mapping stored as ``asset.extras``, normally
+        ``{"recipe", "recipe_version", "params", "key"}``; its ``recipe`` names the
+        root node (default ``"model"``)
+    crease_angle : degrees; faces of a part meeting at a smaller angle share normals
+
+    Returns
+    -------
+    bytes: a 12-byte header, a JSON chunk and a BIN chunk, each 4-byte aligned.
+    """
+    document, blob = _document(model, metadata, crease_angle)
+    text = _json(document)
+    text += b" " * (-len(text) % _ALIGN)
+    total = 12 + 8 + len(text) + 8 + len(blob)
+    return b"".join(
+        [
+            struct.pack("<4sII", _GLB_MAGIC, _GLB_VERSION, total),
+            struct.pack("<II", len(text), _CHUNK_JSON),
+            text,
+            struct.pack("<II", len(blob), _CHUNK_BIN),
+            memoryview(blob),
+        ]
+    )
+
+
+def to_gltf(
+    model: Model, *, metadata: Mapping[str, Any] | None = None, crease_angle: float = CREASE_ANGLE
+) -> bytes:
+    """The model as a JSON glTF file (UTF-8) with its buffer embedded as a base64 data URI.
+
+    Same document as `to_glb`; see there for the parameters.
+    """
+    document, blob = _document(model, metadata, crease_angle)
+    uri = "data:application/octet-stream;base64," + base64.b64encode(memoryview(blob)).decode()
+    document["buffers"][0]["uri"] = uri
+    return _json(document)
+
+
+def _json(document: dict[str, Any]) -> bytes:
+    return json.dumps(document, separators=(",", ":"), allow_nan=False).encode()
+
+
+def _document(
+    model: Model, metadata: Mapping[str, Any] | None, crease_angle: float
+) -> tuple[dict[str, Any], np.ndarray]:
+    """The glTF JSON document (as a dict) and its binary buffer (uint8, 4-byte padded)."""
+    extras = check_metadata(metadata)
+    parts = assign_parts(model, root_name(model, extras))
+    meshes = part_meshes(model, parts, crease_angle)
+    gltf, blob = _build(parts, meshes)
+    document = json.loads(gltf.gltf_to_json(separators=(",", ":"), indent=None))
+    # extras go in after pygltflib's serialisation, which drops empty lists and dicts
+    if extras is not None:
+        document["asset"]["extras"] = extras
+    for node, part in zip(document["nodes"], range(parts.num_parts), strict=True):
+        node["extras"] = {
+            "name": parts.names[part],
+            "labels": list(parts.labels[part]),
+            "faces": int(parts.face_counts[part]),
+        }
+    return document, blob
+
+
+def _build(parts: Parts, meshes: PartMeshes) -> tuple[gl.GLTF2, np.ndarray]:
+    """The pygltflib document (without extras) and the buffer it points into.
+
+    Buffer layout: all positions (float32, part after part), all normals, then
+    each part's indices, every block padded to 4 bytes.
+    """
+    n = len(meshes.positions)
+    counts = np.diff(meshes.triangle_offsets)
+    vcounts = np.diff(meshes.vertex_offsets)
+    index_types = [_index_type(int(v)) for v in vcounts]
+    index_bytes = [
+        _padded(3 * int(t) * np.dtype(dtype).itemsize)
+        for t, (dtype, _) in zip(counts, index_types, strict=True)
+    ]
+    blob = np.zeros(24 * n + sum(index_bytes), dtype=np.uint8)
+    positions = blob[: 12 * n].view(np.float32).reshape(n, 3)
+    positions[:] = meshes.positions
+    blob[12 * n : 24 * n].view(np.float32).reshape(n, 3)[:] = meshes.normals
+
+    gltf = gl.GLTF2(
+        asset=gl.Asset(version="2.0", generator=f"procmod {modellib.__version__}"),
+        scene=0,
+        scenes=[gl.Scene(nodes=[0])],
+    )
+    offset = 24 * n
+    for p in range(parts.num_parts):
+        node = gl.Node(name=parts.names[p], children=parts.children(p))
+        if counts[p]:
+            node.mesh = len(gltf.meshes)
+            v0, v1 = int(meshes.vertex_offsets[p]), int(meshes.vertex_offsets[p + 1])
+            t0, t1 = int(meshes.triangle_offsets[p]), int(meshes.triangle_offsets[p + 1])
+            dtype, component = index_types[p]
+            size = 3 * (t1 - t0) * np.dtype(dtype).itemsize
+            np.subtract(
+                meshes.triangles[t0:t1],
+                v0,
+                out=blob[offset : offset + size].view(dtype).reshape(-1, 3),
+                casting="unsafe",
+            )
+            part_positions = positions[v0:v1]
+            first = len(gltf.accessors)
+            gltf.bufferViews += [
+                _view(12 * v0, 12 * (v1 - v0), gl.ARRAY_BUFFER),
+                _view(12 * (n + v0), 12 * (v1 - v0), gl.ARRAY_BUFFER),
+                _view(offset, size, gl.ELEMENT_ARRAY_BUFFER),
+            ]
+            gltf.accessors += [
+                gl.Accessor(
+                    bufferView=first,
+                    componentType=gl.FLOAT,
+                    count=v1 - v0,
+                    type=gl.VEC3,
+                    min=[float(x) for x in part_positions.min(axis=0)],
+                    max=[float(x) for x in part_positions.max(axis=0)],
+                ),
+                gl.Accessor(
+                    bufferView=first + 1, componentType=gl.FLOAT, count=v1 - v0, type=gl.VEC3
+                ),
+                gl.Accessor(
+                    bufferView=first + 2,
+                    componentType=component,
+                    count=3 * (t1 - t0),
+                    type=gl.SCALAR,
+                ),
+            ]
+            gltf.materials.append(_material(parts.names[p], p))
+            gltf.meshes.append(
+                gl.Mesh(
+                    name=parts.names[p],
+                    primitives=[
+                        gl.Primitive(
+                            attributes=gl.Attributes(POSITION=first, NORMAL=first + 1),
+                            indices=first + 2,
+                            material=len(gltf.materials) - 1,
+                            mode=gl.TRIANGLES,
+                        )
+                    ],
+                )
+            )
+            offset += index_bytes[p]
+        gltf.nodes.append(node)
+    gltf.buffers.append(gl.Buffer(byteLength=len(blob)))
+    return gltf, blob
+
+
+def _index_type(num_vertices: int) -> tuple[type, int]:
+    """The smallest (numpy dtype, glTF componentType) that indexes ``num_vertices``."""
+    return next((dtype, comp) for limit, dtype, comp in _INDEX_TYPES if num_vertices <= limit)
+
+
+def _padded(nbytes: int) -> int:
+    return nbytes + (-nbytes % _ALIGN)
+
+
+def _view(offset: int, length: int, target: int) -> gl.BufferView:
+    return gl.BufferView(buffer=0, byteOffset=offset, byteLength=length, target=target)
+
+
+def _material(name: str, part: int) -> gl.Material:
+    """A matte PBR material; part colours step around the hue circle by the golden ratio."""
+    if part == 0:
+        srgb = _ROOT_COLOR
+    else:
+        srgb = colorsys.hsv_to_rgb((part * _GOLDEN) % 1.0, 0.45, 0.9)
+    linear = [round(_srgb_to_linear(c), 4) for c in srgb]
+    return gl.Material(
+        name=name,
+        pbrMetallicRoughness=gl.PbrMetallicRoughness(
+            baseColorFactor=[*linear, 1.0], metallicFactor=0.0, roughnessFactor=0.6
+        ),
+    )
+
+
+def _srgb_to_linear(c: float) -> float:
+    return c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4

@@ -1,0 +1,303 @@
+"""From a labeled model to per-part triangle meshes with crease-angle normals.
+
+Every exporter sees a model as a tree of parts: one part per named selection,
+under one root part that stands for the whole model. Each face belongs to
+exactly one part, its most specific named selection (`assign_parts`). Each part
+is then cut into a triangle mesh of its own whose vertices are split where the
+surface has a crease, so box edges stay sharp and subdivided surfaces stay
+smooth (`split_parts`).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .. import grouping
+from ..errors import ExportError
+from ..selection import NAME_PATTERN
+from ..topology import Topology, face_area_vectors, fan_triangles
+
+if TYPE_CHECKING:
+    from ..model import Model
+
+#: Default crease angle (degrees): neighbouring faces of one part whose normals differ
+#: by less than this share smoothed vertex normals.
+CREASE_ANGLE = 40.0
+#: Name of the root part when no recipe name is given.
+ROOT_NAME = "model"
+#: Fallback root name: reserved, so no selection can hold it.
+RESERVED_ROOT_NAME = "all"
+#: Normal given to a vertex whose faces all have zero area.
+_FALLBACK_NORMAL = (0.0, 1.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Parts:
+    """The part tree of a model and the part of every face.
+
+    Part 0 is the root; the others are the named selections in depth-first order
+    of `Model.hierarchy` (siblings in creation order), so a parent always comes
+    before its children.
+
+    Attributes
+    ----------
+    names : (P,) part names; ``names[0]`` is the root's
+    parents : (P,) int64 parent part, -1 for the root
+    face_part : (F,) int64 part of each face
+    face_counts : (P,) int64 faces per part
+    labels : (P,) tuples of the named selections holding at least one face of the
+        part, in creation order (empty for the root)
+    """
+
+    names: tuple[str, ...]
+    parents: np.ndarray
+    face_part: np.ndarray
+    face_counts: np.ndarray
+    labels: tuple[tuple[str, ...], ...]
+
+    @property
+    def num_parts(self) -> int:
+        return len(self.names)
+
+    def children(self, part: int) -> list[int]:
+        """The child parts of ``part``, in order."""
+        return [int(i) for i in np.flatnonzero(self.parents == part)]
+
+
+def check_metadata(metadata: Mapping[str, Any] | None) -> dict[str, Any] | None:
+    """A JSON copy of export ``metadata`` (None stays None), or `ExportError`."""
+    if metadata is None:
+        return None
+    if not isinstance(metadata, Mapping):
+        raise ExportError(f"metadata: expected a mapping, got {type(metadata).__name__}")
+    try:
+        return json.loads(json.dumps(dict(metadata), allow_nan=False))
+    except (TypeError, ValueError) as err:
+        raise ExportError(f"metadata: must be JSON-serialisable without NaN ({err})") from None
+
+
+def root_name(model: Model, metadata: Mapping[str, Any] | None = None) -> str:
+    """The root part's name: the metadata's ``recipe`` if it is a valid name, else "model".
+
+    When a selection already holds that name the root is called "all", a name no
+    selection may take.
+    """
+    recipe = metadata.get("recipe") if metadata else None
+    name = recipe if isinstance(recipe, str) and NAME_PATTERN.fullmatch(recipe) else ROOT_NAME
+    return RESERVED_ROOT_NAME if name in model.selections else name
+
+
+def assign_parts(model: Model, root: str = ROOT_NAME) -> Parts:
+    """Give each face to its most specific named selection.
+
+    Most specific means deepest in the named hierarchy (`Model.named_parent`);
+    among selections of equal depth the one created last wins, a rule that does
+    not depend on parameter values. Faces in no named selection belong to the
+    root part, named ``root`` (see `root_name`).
+
+    Parameters
+    ----------
+    model : Model
+    root : name of the root part; must not be a selection name
+
+    Returns
+    -------
+    Parts
+    """
+    if root in model.selections:
+        raise ExportError(f"root: {root!r} is already a selection name")
+    order: list[str] = []
+    parent_of: dict[str, str | None] = {}
+
+    def walk(tree: dict[str, dict], parent: str | None) -> None:
+        for name, subtree in tree.items():
+            order.append(name)
+            parent_of[name] = parent
+            walk(subtree, name)
+
+    walk(model.hierarchy(), None)
+    part_of = {name: i + 1 for i, name in enumerate(order)}
+    parents = np.array(
+        [-1] + [0 if parent_of[n] is None else part_of[parent_of[n]] for n in order],
+        dtype=np.int64,
+    )
+    depth = [0] * (len(order) + 1)
+    for i in range(1, len(order) + 1):
+        depth[i] = depth[parents[i]] + 1
+
+    selections = model.selections  # creation order
+    created = {name: i for i, name in enumerate(selections)}
+    masks = {name: sel.face_mask() for name, sel in selections.items()}
+    face_part = np.zeros(model.num_faces, dtype=np.int64)
+    # lowest priority first, so that later writes (deeper, then newer) win
+    for name in sorted(created, key=lambda n: (depth[part_of[n]], created[n])):
+        face_part[masks[name]] = part_of[name]
+
+    num_parts = len(order) + 1
+    touched = {
+        name: np.bincount(face_part[mask], minlength=num_parts) > 0 for name, mask in masks.items()
+    }
+    labels = tuple(tuple(name for name in created if touched[name][p]) for p in range(num_parts))
+    return Parts(
+        names=(root, *order),
+        parents=parents,
+        face_part=face_part,
+        face_counts=np.bincount(face_part, minlength=num_parts),
+        labels=labels,
+    )
+
+
+@dataclass(frozen=True)
+class PartMeshes:
+    """Triangle meshes of the parts, stored one after the other.
+
+    Part ``p`` owns vertices ``vertex_offsets[p]:vertex_offsets[p + 1]`` and
+    triangles ``triangle_offsets[p]:triangle_offsets[p + 1]``.
+
+    Attributes
+    ----------
+    positions : (N, 3) float64 vertex positions
+    normals : (N, 3) float64 unit vertex normals
+    vertex_offsets : (P + 1,) int64
+    triangles : (T, 3) int64 vertex ids (global, into ``positions``), CCW from outside
+    triangle_offsets : (P + 1,) int64
+    triangle_face : (T,) int64 source face of each triangle
+    """
+
+    positions: np.ndarray
+    normals: np.ndarray
+    vertex_offsets: np.ndarray
+    triangles: np.ndarray
+    triangle_offsets: np.ndarray
+    triangle_face: np.ndarray
+
+    def part(self, p: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(positions (n, 3), normals (n, 3), triangles (t, 3) local ids)`` of part ``p``."""
+        v0, v1 = self.vertex_offsets[p], self.vertex_offsets[p + 1]
+        t0, t1 = self.triangle_offsets[p], self.triangle_offsets[p + 1]
+        return self.positions[v0:v1], self.normals[v0:v1], self.triangles[t0:t1] - v0
+
+
+def check_crease_angle(crease_angle: float) -> float:
+    """``crease_angle`` as a float in [0, 180] degrees, or `ExportError`."""
+    try:
+        angle = float(crease_angle)
+    except (TypeError, ValueError):
+        angle = float("nan")
+    if not 0.0 <= angle <= 180.0:
+        raise ExportError(
+            f"crease_angle: must be a number of degrees in [0, 180], got {crease_angle!r}"
+        )
+    return angle
+
+
+def split_parts(
+    vertices: np.ndarray,
+    corners: np.ndarray,
+    offsets: np.ndarray,
+    face_part: np.ndarray,
+    num_parts: int,
+    crease_angle: float = CREASE_ANGLE,
+    topology: Topology | None = None,
+) -> PartMeshes:
+    """Fan-triangulate the faces part by part, with crease-angle vertex normals.
+
+    The corners around a vertex are joined across each edge whose two faces lie
+    in the same part, traverse it in opposite directions, and have normals less
+    than ``crease_angle`` apart. Each connected fan of corners becomes one output
+    vertex whose normal is the area-weighted mean of its faces' normals (+y when
+    all of them have zero area).
+
+    Parameters
+    ----------
+    vertices : (V, 3) float64
+    corners : (C,) int64
+    offsets : (F + 1,) int64
+    face_part : (F,) int64 part of each face, in [0, num_parts)
+    num_parts : int
+    crease_angle : degrees in [0, 180]
+    topology : the `Topology` of these faces, if already computed
+
+    Returns
+    -------
+    PartMeshes, vertices and triangles grouped by part; within a part, vertices are
+    in the order of their first corner and triangles in face order.
+    """
+    cos_crease = np.cos(np.radians(check_crease_angle(crease_angle)))
+    topo = topology if topology is not None else Topology(len(vertices), corners, offsets)
+    area = face_area_vectors(vertices, corners, offsets)
+    length = np.linalg.norm(area, axis=1, keepdims=True)
+    unit = np.divide(area, length, out=np.zeros_like(area), where=length > 0)
+    face = topo.face_of_corner
+    twin = topo.twin
+    nxt = topo.next_corner
+
+    # one test per edge (half-edge h with its twin t > h), then both directions
+    h = np.flatnonzero(twin > np.arange(len(twin)))
+    t = twin[h]
+    f, g = face[h], face[t]
+    smooth = (
+        (face_part[f] == face_part[g])
+        & (corners[t] == corners[nxt[h]])  # opposite directions: a proper 2-face edge
+        & (np.einsum("ij,ij->i", unit[f], unit[g]) >= cos_crease)
+    )
+    h, t = h[smooth], t[smooth]
+    # half-edge c runs v -> w; its twin w -> v ends at v, so corner next(twin c) sits at v
+    a = np.concatenate([h, t])
+    b = nxt[np.concatenate([t, h])]
+    fan = grouping.path_labels(len(corners), a, b)  # numbered by first corner
+
+    running = np.maximum.accumulate(fan)
+    is_first = np.ones(len(fan), dtype=bool)
+    is_first[1:] = running[1:] != running[:-1]
+    first_corner = np.flatnonzero(is_first)  # (N,) first corner of each fan
+    fan_part = face_part[face[first_corner]]
+    order = _stable_order(fan_part, num_parts)
+    vertex_of_fan = np.empty(len(order), dtype=np.int64)
+    vertex_of_fan[order] = np.arange(len(order), dtype=np.int64)
+    corner_vertex = vertex_of_fan[fan]  # (C,)
+
+    n = len(order)
+    weights = area[face]
+    sums = np.stack(
+        [np.bincount(corner_vertex, weights=weights[:, k], minlength=n) for k in range(3)],
+        axis=1,
+    )
+    norm = np.linalg.norm(sums, axis=1, keepdims=True)
+    normals = np.divide(sums, norm, out=np.tile(_FALLBACK_NORMAL, (n, 1)), where=norm > 0)
+
+    tri, tri_face = fan_triangles(offsets)
+    tri_part = face_part[tri_face]
+    tri_order = _stable_order(tri_part, num_parts)
+    return PartMeshes(
+        positions=vertices[corners[first_corner[order]]],
+        normals=normals,
+        vertex_offsets=grouping.sizes_to_offsets(np.bincount(fan_part, minlength=num_parts)),
+        triangles=corner_vertex[tri[tri_order]],
+        triangle_offsets=grouping.sizes_to_offsets(np.bincount(tri_part, minlength=num_parts)),
+        triangle_face=tri_face[tri_order],
+    )
+
+
+def part_meshes(model: Model, parts: Parts, crease_angle: float = CREASE_ANGLE) -> PartMeshes:
+    """`split_parts` of ``model`` by ``parts``, reusing the model's cached topology."""
+    return split_parts(
+        model.vertices,
+        model.corners,
+        model.offsets,
+        parts.face_part,
+        parts.num_parts,
+        crease_angle,
+        topology=model.topology,
+    )
+
+
+def _stable_order(keys: np.ndarray, num_keys: int) -> np.ndarray:
+    """Stable argsort of small non-negative ints (radix sort on 16-bit keys)."""
+    dtype = np.uint16 if num_keys <= np.iinfo(np.uint16).max + 1 else np.int64
+    return np.argsort(keys.astype(dtype), kind="stable")
