@@ -38,6 +38,7 @@ METHODS = ("polyline", "recursive")
 FACING_MIN_COS = 0.5  # a face faces the side when its normal is within 60° of it
 MAX_PAIRS = 4_000_000  # bound on the (vertex, segment) candidate pairs held at once
 _MAX_HALVINGS = 60
+_BLOCK = 16384  # lines bisected together
 
 
 @dataclass(frozen=True)
@@ -191,23 +192,19 @@ def shape_to_curve(
     centre = 0.5 * (s.min() + s.max())
     sigma = _side(side, e1, cs, centre, extent)
 
+    s_ext = s.max() if sigma > 0 else s.min()
     if vertices == "facing":
-        lookup = np.empty(len(points), dtype=np.int64)
-        lookup[vids] = np.arange(len(vids))
-        local = lookup[sub_corners]
-        chosen = _facing(points, sub_corners, sub_offsets, local, s, centre, sigma, e1, eps)
-        query = s[chosen]
+        chosen = _facing(points, sub_corners, sub_offsets, vids, s, centre, sigma, e1, eps)
     elif vertices == "extreme":
-        chosen = np.flatnonzero(sigma * s >= (sigma * s).max() - eps)
-        query = s[chosen]
+        chosen = np.flatnonzero(sigma * s >= sigma * s_ext - eps)
     else:
-        s_ext = s.max() if sigma > 0 else s.min()
         if abs(s_ext - centre) <= eps:
             raise CurveError(
                 "region: has no extent along displacement, so 'proportional' cannot scale it"
             )
         chosen = np.flatnonzero(sigma * (s - centre) > 0)
-        query = np.full(len(chosen), s_ext)
+    # 'proportional' maps each height by one crossing: the one nearest the σ-extreme
+    query = np.full(len(chosen), s_ext) if vertices == "proportional" else s[chosen]
 
     height = h[chosen]
     if method == "polyline":
@@ -307,17 +304,21 @@ def _facing(
     points: np.ndarray,
     sub_corners: np.ndarray,
     sub_offsets: np.ndarray,
-    local: np.ndarray,
+    vids: np.ndarray,
     s: np.ndarray,
     centre: float,
     sigma: float,
     e1: np.ndarray,
     eps: float,
 ) -> np.ndarray:
-    """Indices into the region's vertices of those on a face facing side σ.
+    """Indices into the region's vertices ``vids`` of those on a face facing side σ.
 
-    ``local`` (C_r,) maps each region corner to its region-vertex index.
+    ``sub_corners``, ``sub_offsets`` are the region's faces; ``s`` (len(vids),) their
+    vertices' ê1 coordinates.
     """
+    lookup = np.empty(len(points), dtype=np.int64)
+    lookup[vids] = np.arange(len(vids))
+    local = lookup[sub_corners]  # region vertex of every region corner
     area = face_area_vectors(points, sub_corners, sub_offsets)
     along = area @ e1
     size = np.linalg.norm(area, axis=1)
@@ -366,7 +367,7 @@ def _polyline_segments(
     ends = np.cumsum(count)
     best = np.full(n, np.inf)
     seg = np.full(n, -1, dtype=np.int64)
-    penalty = 1.0 + 2.0 * (max(cs.max(), query.max()) - min(cs.min(), query.min()))
+    penalty = 1.0 + 2.0 * (query.max(initial=cs.max()) - query.min(initial=cs.min()))
     j0 = 0
     while j0 < m:
         done = ends[j0 - 1] if j0 else 0
@@ -434,10 +435,22 @@ def _refine(
     g_hi = ch[seg + 1] - height
     t = np.where(g_lo**2 <= g_hi**2, 0.0, 1.0)
     idx = np.flatnonzero(g_lo * g_hi <= 0)
-    coef, target = coef_h[:, seg[idx]], height[idx]
-    g_lo, g_hi = g_lo[idx], g_hi[idx]
-    lo, w = np.zeros(len(idx)), 1.0
-    for _ in range(_MAX_HALVINGS if len(idx) else 0):
+    for block in range(0, len(idx), _BLOCK):  # blocks that stay in cache while bisected
+        i = idx[block : block + _BLOCK]
+        t[i] = _bisect(coef_h[:, seg[i]], height[i], g_lo[i], g_hi[i], 0.01 * eps)
+    return _horner(coef_s[:, seg], t)
+
+
+def _bisect(
+    coef: np.ndarray, target: np.ndarray, g_lo: np.ndarray, g_hi: np.ndarray, goal: float
+) -> np.ndarray:
+    """Roots in [0, 1] of ``sum_m coef[m] t^m = target``, coef (d + 1, N), target (N,).
+
+    ``g_lo``, ``g_hi`` (N,) are the polynomial minus target at t = 0 and 1, of opposite
+    signs or zero; they are updated in place.
+    """
+    lo, w = np.zeros(len(target)), 1.0
+    for _ in range(_MAX_HALVINGS):
         w *= 0.5
         mid = lo + w
         g = _horner(coef, mid)
@@ -447,12 +460,11 @@ def _refine(
         lo += w * upper
         g_lo += (g - g_lo) * upper
         g_hi += (g - g_hi) * ~upper
-        if bend <= 0.01 * eps:
+        if bend <= goal:
             break
     span = g_hi - g_lo
     frac = np.divide(-g_lo, span, out=np.full_like(span, 0.5), where=span != 0)
-    t[idx] = lo + w * np.clip(frac, 0.0, 1.0)
-    return _horner(coef_s[:, seg], t)
+    return lo + w * np.clip(frac, 0.0, 1.0)
 
 
 def _chord(

@@ -189,6 +189,15 @@ def test_facing_moves_the_vertices_of_faces_on_the_curve_side():
     np.testing.assert_array_equal(run(m, left, side=(-3, 1, 0)).vertices, r_left.vertices)
 
 
+@pytest.mark.parametrize("method", ["polyline", "recursive"])
+def test_a_region_with_no_face_toward_the_curve_moves_nothing(method):
+    m = box()
+    top = np.isclose(m.face_normals()[:, 1], 1.0)  # faces +y, perpendicular to ê1 = x
+    r = shape_to_curve(m.vertices, m.corners, m.offsets, top, WAIST, Z, X, method=method)
+    assert r.report == ShapeReport(moved=0, missed=0, max_displacement=0.0)
+    np.testing.assert_array_equal(r.vertices, m.vertices)
+
+
 def test_extreme_moves_only_the_outermost_plane():
     m = box(cells=(2, 4, 3))
     rot = Rotation.from_euler("y", 20, degrees=True).as_matrix()
