@@ -1,0 +1,84 @@
+"""√2 subdivision throughput against trimesh's 1-to-4 triangle split (issue 3 target).
+
+One uniform step at s = 1 on a closed quad box (F quads -> 2F quads) is timed
+twice: with the `Topology` already built (the model caches it; the target
+applies here) and with the topology built inside the call (the fair match for
+the peer, which derives its own edges). The peer is `trimesh.remesh.subdivide`
+on a triangulated box with about the same number of output faces (T triangles
+-> 4T). Figures are output faces per second, the median of several runs after a
+warm-up.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from trimesh.remesh import subdivide as trimesh_subdivide
+
+from modellib import Model
+from modellib.ops.subdivide import sqrt2_step
+from modellib.topology import Topology
+
+from .timing import measure, print_rows, row
+
+TARGET = 4e6  # output faces per second for the warm step at about 1M input faces
+
+
+def _quad_box(faces: int) -> Model:
+    n = max(1, round((faces / 6) ** 0.5))
+    return Model.box(cells=(n, n, n))
+
+
+def _triangle_box(output_faces: int) -> tuple[np.ndarray, np.ndarray]:
+    """A closed triangulated box with about ``output_faces / 4`` triangles."""
+    n = max(1, round((output_faces / 4 / 12) ** 0.5))
+    model = Model.box(cells=(n, n, n))
+    tris, _ = model.triangles()
+    return model.vertices.copy(), tris
+
+
+def run(quick: bool = False) -> list[dict]:
+    sizes = (10_000, 100_000) if quick else (10_000, 100_000, 1_000_000)
+    rows = []
+    for size in sizes:
+        runs = 5 if size < 1_000_000 else (5 if quick else 7)
+        model = _quad_box(size)
+        v, c, o, d = model.vertices, model.corners, model.offsets, model.diagonal
+        topo = Topology(model.num_vertices, c, o)
+        out_faces = sqrt2_step(v, c, o, d, topology=topo).offsets.size - 1
+        warm = measure(
+            lambda v=v, c=c, o=o, d=d, t=topo: sqrt2_step(v, c, o, d, topology=t), runs=runs
+        )
+        cold = measure(lambda v=v, c=c, o=o, d=d: sqrt2_step(v, c, o, d), runs=runs)
+
+        tv, tf = _triangle_box(out_faces)
+        peer_out = 4 * len(tf)
+        peer = measure(lambda tv=tv, tf=tf: trimesh_subdivide(tv, tf), runs=runs)
+        peer_rate = peer_out / peer.median / 1e6
+        peer_name = f"trimesh.remesh.subdivide {len(tf) / 1e3:.0f}k -> {peer_out / 1e3:.0f}k tris"
+        label = f"{model.num_faces / 1e3:.0f}k -> {out_faces / 1e3:.0f}k quads"
+        at_target = size >= 1_000_000
+        rows += [
+            row(
+                f"sqrt2 step s=1, topology cached, {label}",
+                out_faces / warm.median / 1e6,
+                "M faces/s",
+                spread=warm.spread,
+                peer=peer_name,
+                peer_figure=peer_rate,
+                target=">= 4 M faces/s at 1M" if at_target else "",
+                met=(out_faces / warm.median >= TARGET) if at_target else None,
+            ),
+            row(
+                f"sqrt2 step s=1, topology built in the call, {label}",
+                out_faces / cold.median / 1e6,
+                "M faces/s",
+                spread=cold.spread,
+                peer=peer_name,
+                peer_figure=peer_rate,
+            ),
+        ]
+    return rows
+
+
+if __name__ == "__main__":
+    print_rows(run())
