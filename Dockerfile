@@ -1,0 +1,24 @@
+# procmod service image: the README's start command, on a slim Python, as a non-root user.
+# Steps match the README: `pip install .` then `python -m service` (PROCMOD_HOST=0.0.0.0 here).
+FROM python:3.11-slim
+
+ENV PYTHONDONTWRITEBYTECODE=1 \
+    PYTHONUNBUFFERED=1 \
+    PIP_NO_CACHE_DIR=1 \
+    PIP_DISABLE_PIP_VERSION_CHECK=1
+
+WORKDIR /app
+COPY pyproject.toml README.md ./
+COPY modellib ./modellib
+COPY service ./service
+COPY static ./static
+RUN pip install . \
+    && useradd --create-home --uid 10001 procmod
+
+USER procmod
+ENV PROCMOD_HOST=0.0.0.0 \
+    PROCMOD_PORT=8000
+EXPOSE 8000
+HEALTHCHECK --interval=30s --timeout=5s --start-period=20s --retries=3 \
+    CMD ["python", "-m", "service", "--check"]
+CMD ["python", "-m", "service"]

@@ -1,0 +1,69 @@
+"""The FastAPI application factory: routers, middleware, error handlers, static mount.
+
+`create_app` snapshots the recipe registry (one typed build route per recipe),
+makes the `ModelService` (cache and worker pool) and mounts the viewer from
+``static/`` at ``/`` after the ``/api`` and ``/healthz`` routes.
+"""
+
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+
+from fastapi import FastAPI
+from fastapi.middleware.cors import CORSMiddleware
+from fastapi.staticfiles import StaticFiles
+
+import modellib
+from modellib import recipes
+
+from .builds import ModelService
+from .config import Settings, get_settings
+from .errors import add_handlers
+from .limits import BodyLimitMiddleware
+from .routes import health, models
+from .routes.recipes import recipe_router
+
+EXPOSED_HEADERS = [
+    "ETag",
+    "Content-Location",
+    "Server-Timing",
+    "X-Cache",
+    "X-Face-Count",
+    "X-Vertex-Count",
+    "Retry-After",
+]
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    """A new app over ``settings`` (default: `get_settings()`, from the environment)."""
+    settings = settings or get_settings()
+    service = ModelService(settings)
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        yield
+        service.close()
+
+    app = FastAPI(
+        title="procmod",
+        version=modellib.__version__,
+        summary="Procedural 3D models on request, as glTF, OBJ, STL or PLY.",
+        lifespan=lifespan,
+    )
+    app.state.settings = settings
+    app.state.service = service
+    app.include_router(health.router)
+    app.include_router(recipe_router([recipes.get(name) for name in recipes.names()]))
+    app.include_router(models.router)
+    add_handlers(app)
+    app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_body_bytes)
+    if settings.cors_origins:
+        app.add_middleware(
+            CORSMiddleware,
+            allow_origins=settings.cors_origins,
+            allow_methods=["GET", "POST"],
+            allow_headers=["Content-Type", "If-None-Match"],
+            expose_headers=EXPOSED_HEADERS,
+        )
+    if settings.static_dir.is_dir():
+        app.mount("/", StaticFiles(directory=settings.static_dir, html=True), name="static")
+    return app

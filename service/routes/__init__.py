@@ -1,0 +1,1 @@
+"""The service's routers: recipes (made per registry), models and health."""

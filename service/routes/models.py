@@ -1,0 +1,50 @@
+"""Content-addressed models: ``GET /api/models/{key}.{ext}``, immutable and cacheable.
+
+The key is the one a build response named in its ETag and Content-Location. A
+result evicted from the cache is rebuilt from the parameters this process
+remembers for the key; a key it never saw is a 404.
+"""
+
+from fastapi import APIRouter, HTTPException, Request, Response
+
+from modellib.export import FORMATS
+
+from ..builds import CACHE_IMMUTABLE, extension, not_modified
+from ..deps import ServiceDep
+from ..errors import ERRORS
+
+router = APIRouter(prefix="/api/models", tags=["models"])
+
+_BY_EXTENSION = {extension(fmt): fmt for fmt in FORMATS.values()}
+
+
+@router.get(
+    "/{key}.{ext}",
+    operation_id="get_model",
+    response_class=Response,
+    responses={
+        200: {
+            "description": "The model bytes (immutable).",
+            "content": {
+                fmt.media_type: {"schema": {"type": "string", "format": "binary"}}
+                for fmt in FORMATS.values()
+            },
+        },
+        304: {"description": "Not modified: If-None-Match names this result."},
+        **{status: ERRORS[status] for status in (404, 503)},
+    },
+)
+async def get_model(key: str, ext: str, request: Request, service: ServiceDep) -> Response:
+    """The model with content key ``key``, encoded as extension ``ext`` (glb, gltf, obj, ...)."""
+    fmt = _BY_EXTENSION.get(ext)
+    entry = None if fmt is None else service.cached(key, fmt)
+    found = None if fmt is None or entry is not None else service.lookup(key)
+    if entry is None and found is None:
+        raise HTTPException(404, f"key: no model {key}.{ext} (unknown key or extension)")
+    unchanged = not_modified(key, fmt, request.headers.get("if-none-match"), CACHE_IMMUTABLE)
+    if unchanged is not None:
+        return unchanged
+    if entry is not None:
+        return entry.response(CACHE_IMMUTABLE, hit=True)
+    entry, hit = await service.model(*found, key, fmt)
+    return entry.response(CACHE_IMMUTABLE, hit)

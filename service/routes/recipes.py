@@ -1,0 +1,138 @@
+"""Recipe routes: the catalogue, each recipe's parameter schema, and the model builds.
+
+`recipe_router` is made at app creation from the registered recipes, so that
+each recipe gets its own typed build route (``POST /api/recipes/human/model``
+with body ``HumanParams``, operation ``build_human``) and a generated client
+gets one typed method per recipe. Unknown names under the same path give 404.
+"""
+
+from collections.abc import Sequence
+from typing import Annotated, Any
+
+from fastapi import APIRouter, Body, Depends, Request, Response
+from pydantic import BaseModel, ConfigDict, Field, create_model
+
+from modellib.export import FORMATS
+from modellib.recipes import Recipe, RecipeParams, UnknownRecipeError
+
+from ..builds import CACHE_REVALIDATE, canonical_params, model_key, not_modified
+from ..deps import FormatDep, ServiceDep, require_json
+from ..errors import ERRORS, Error
+
+
+class RecipeSummary(BaseModel):
+    """A recipe as listed in the catalogue."""
+
+    name: str
+    title: str
+    description: str
+    version: int
+
+
+class RecipeDetail(RecipeSummary):
+    """A recipe with the JSON schema of its parameters (units, steps, defaults, bounds)."""
+
+    model_config = ConfigDict(populate_by_name=True)
+
+    params_schema: dict[str, Any] = Field(alias="schema")
+
+
+def _summary(recipe: Recipe) -> RecipeSummary:
+    return RecipeSummary(
+        name=recipe.name, title=recipe.title, description=recipe.description, version=recipe.version
+    )
+
+
+def body_model(recipe: Recipe) -> type[RecipeParams]:
+    """``recipe.Params`` renamed for the OpenAPI document: ``egg_human`` -> ``EggHumanParams``."""
+    title = "".join(part.capitalize() for part in recipe.name.split("_")) + "Params"
+    return create_model(
+        title,
+        __base__=recipe.Params,
+        __doc__=recipe.Params.__doc__ or f"Parameters of the {recipe.title} recipe.",
+        __module__=recipe.Params.__module__,
+    )
+
+
+_MODEL_RESPONSES: dict[int | str, dict[str, Any]] = {
+    200: {
+        "description": "The model, encoded as ``?format=`` asks (GLB by default).",
+        "content": {
+            fmt.media_type: {"schema": {"type": "string", "format": "binary"}}
+            for fmt in FORMATS.values()
+        },
+    },
+    304: {"description": "Not modified: If-None-Match names this result."},
+    **{status: ERRORS[status] for status in (400, 404, 406, 413, 415, 503)},
+}
+
+
+def _build_endpoint(recipe: Recipe):
+    """The typed ``POST /api/recipes/<name>/model`` endpoint of one recipe."""
+    Params = body_model(recipe)
+
+    async def build(
+        request: Request,
+        service: ServiceDep,
+        fmt: FormatDep,
+        params: Annotated[Params, Body(description=f"{recipe.title} parameters")] = None,
+    ) -> Response:
+        canonical = canonical_params(params if params is not None else recipe.Params())
+        key = model_key(recipe, canonical)
+        unchanged = not_modified(key, fmt, request.headers.get("if-none-match"), CACHE_REVALIDATE)
+        if unchanged is not None:
+            return unchanged
+        entry, hit = await service.model(recipe, canonical, key, fmt)
+        return entry.response(CACHE_REVALIDATE, hit)
+
+    build.__doc__ = (
+        f"Build the {recipe.title} model (recipe version {recipe.version}). Missing "
+        "parameters take their defaults. The response names its content address in "
+        "Content-Location and its key in the ETag."
+    )
+    return build
+
+
+def recipe_router(recipes: Sequence[Recipe]) -> APIRouter:
+    """The ``/api/recipes`` routes for ``recipes`` (the registry at app creation)."""
+    by_name = {recipe.name: recipe for recipe in recipes}
+    router = APIRouter(prefix="/api/recipes", tags=["recipes"])
+
+    def unknown(name: str) -> UnknownRecipeError:
+        return UnknownRecipeError(
+            f"name: no recipe named {name!r} (known: {', '.join(by_name) or 'none'})"
+        )
+
+    @router.get("", operation_id="list_recipes")
+    async def list_recipes() -> list[RecipeSummary]:
+        """Every recipe: name, title, description and version."""
+        return [_summary(recipe) for recipe in recipes]
+
+    @router.get("/{name}", operation_id="get_recipe", responses={404: ERRORS[404]})
+    async def get_recipe(name: str) -> RecipeDetail:
+        """One recipe, with the JSON schema of its parameters for building sliders."""
+        recipe = by_name.get(name)
+        if recipe is None:
+            raise unknown(name)
+        return RecipeDetail(
+            **_summary(recipe).model_dump(), schema=recipe.Params.model_json_schema()
+        )
+
+    for recipe in recipes:
+        router.add_api_route(
+            f"/{recipe.name}/model",
+            _build_endpoint(recipe),
+            methods=["POST"],
+            operation_id=f"build_{recipe.name}",
+            summary=f"Build {recipe.title}",
+            response_class=Response,
+            responses=_MODEL_RESPONSES,
+            dependencies=[Depends(require_json)],
+        )
+
+    @router.post("/{name}/model", include_in_schema=False)
+    async def build_unknown(name: str) -> Error:
+        """Any other name (each known one has its own route above): 404."""
+        raise unknown(name)
+
+    return router
