@@ -1,0 +1,145 @@
+"""Drive the viewer in headless Chromium: serve the app, launch the browser, read the canvas.
+
+Shared by the browser tests (``conftest.py``) and ``scripts/render_gallery.py``.
+`serve` runs ``python -m service`` on a free 127.0.0.1 port until the block ends;
+`launch` starts Debian's ``/usr/bin/chromium`` through Playwright (never a
+downloaded browser); `open_viewer` loads the page and waits until it has settled;
+`canvas_png` and `canvas_pixels` capture the 3D view.
+"""
+
+from __future__ import annotations
+
+import base64
+import contextlib
+import io
+import os
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from urllib.parse import urlencode
+
+import httpx
+import numpy as np
+from PIL import Image
+from playwright.sync_api import Browser, Page, Playwright
+
+ROOT = Path(__file__).resolve().parents[2]
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+]
+START_TIMEOUT_S = 30.0
+SETTLE_TIMEOUT_MS = 60_000
+BACKGROUND = (0xEE, 0xF0, 0xF3)  # the viewer's scene background (viewer.js)
+
+
+def free_port() -> int:
+    """A TCP port on 127.0.0.1 that was free a moment ago."""
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+@contextlib.contextmanager
+def serve(env: dict[str, str] | None = None) -> Iterator[str]:
+    """Run ``python -m service`` on a free local port; yields its base URL.
+
+    Waits for ``/healthz`` (raising with the server's log if it never answers)
+    and terminates the server when the block exits.
+    """
+    port = free_port()
+    log = tempfile.TemporaryFile()
+    process = subprocess.Popen(
+        [sys.executable, "-m", "service", "--host", "127.0.0.1", "--port", str(port)],
+        cwd=ROOT,
+        env={**os.environ, **(env or {})},
+        stdout=log,
+        stderr=subprocess.STDOUT,
+    )
+    base = f"http://127.0.0.1:{port}/"
+    try:
+        deadline = time.monotonic() + START_TIMEOUT_S
+        while True:
+            if process.poll() is not None or time.monotonic() > deadline:
+                log.seek(0)
+                raise RuntimeError(
+                    f"the service did not answer /healthz on port {port}:\n"
+                    + log.read().decode(errors="replace")
+                )
+            try:
+                if httpx.get(base + "healthz", timeout=1.0).status_code == 200:
+                    break
+            except httpx.TransportError:
+                pass
+            time.sleep(0.1)
+        yield base
+    finally:
+        process.terminate()
+        try:
+            process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+        log.close()
+
+
+def launch(playwright: Playwright) -> Browser:
+    """Headless Debian Chromium with the software renderer (SwiftShader)."""
+    return playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+
+
+def viewer_url(base: str, recipe: str | None = None, **params: object) -> str:
+    """The viewer's address for ``recipe`` with ``params`` in the query (a shared link)."""
+    query = {"recipe": recipe, **params} if recipe else params
+    values = {k: str(v).lower() if isinstance(v, bool) else v for k, v in query.items()}
+    return base + ("?" + urlencode(values) if values else "")
+
+
+def settled(page: Page) -> str:
+    """Wait until no request is out or pending; returns "ready" or "error"."""
+    page.wait_for_function(
+        "() => window.procmod && ['ready', 'error'].includes(document.body.dataset.status)",
+        timeout=SETTLE_TIMEOUT_MS,
+    )
+    return page.evaluate("() => window.procmod.ready ?? document.body.dataset.status")
+
+
+def open_viewer(page: Page, url: str) -> str:
+    """Load the viewer at ``url`` and wait for it to settle; returns "ready" or "error"."""
+    page.goto(url)
+    return settled(page)
+
+
+def canvas_png(page: Page, path: Path | str | None = None) -> bytes:
+    """A PNG of the 3D view's last frame, read from the WebGL canvas itself (so
+    without the toolbar and stats drawn over it); written to ``path`` too, if given."""
+    url = page.evaluate("() => window.procmod.viewer.renderer.domElement.toDataURL('image/png')")
+    png = base64.b64decode(url.removeprefix("data:image/png;base64,"))
+    if path is not None:
+        Path(path).write_bytes(png)
+    return png
+
+
+def canvas_pixels(page: Page, path: Path | str | None = None) -> np.ndarray:
+    """The 3D view as an (h, w, 3) uint8 RGB array."""
+    with Image.open(io.BytesIO(canvas_png(page, path))) as image:
+        return np.asarray(image.convert("RGB"))
+
+
+def foreground(pixels: np.ndarray, tolerance: int = 12) -> np.ndarray:
+    """(h, w) bool: pixels that are neither the background nor a grey (the ground grid).
+
+    The grid and background are neutral greys; the model's parts are coloured
+    and shaded, so a pixel counts when its channels spread by more than
+    ``tolerance`` or it is far from the background.
+    """
+    rgb = pixels.astype(np.int16)
+    spread = rgb.max(axis=2) - rgb.min(axis=2)
+    return spread > tolerance
