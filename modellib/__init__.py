@@ -5,7 +5,7 @@ Generation": bounding-box selection, manifold extrusion, curve shaping and √2
 subdivision, scripted through `Model`.
 """
 
-from . import recipes
+from . import curves, recipes
 from .errors import ProcModelError
 from .model import Extrusion, Faces, Model
 from .recipes import build
@@ -21,5 +21,6 @@ __all__ = [
     "Selection",
     "__version__",
     "build",
+    "curves",
     "recipes",
 ]
