@@ -3,29 +3,30 @@
 Shared by the browser tests (``conftest.py``) and ``scripts/render_gallery.py``.
 `serve` runs ``python -m service`` on a free 127.0.0.1 port until the block ends;
 `launch` starts Debian's ``/usr/bin/chromium`` through Playwright (never a
-downloaded browser); `open_viewer` loads the page and waits until it has settled;
-`canvas_png` and `canvas_pixels` capture the 3D view.
+downloaded browser); `Console` collects what a page logs; `open_viewer` loads the
+page and waits until it has settled; `canvas_png` and `canvas_pixels` capture the
+3D view (no imaging library needed: pixels come from WebGL's ``readPixels``).
 """
 
 from __future__ import annotations
 
 import base64
 import contextlib
-import io
 import os
+import re
 import socket
 import subprocess
 import sys
 import tempfile
 import time
 from collections.abc import Iterator
+from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import urlencode
 
 import httpx
 import numpy as np
-from PIL import Image
-from playwright.sync_api import Browser, Page, Playwright
+from playwright.sync_api import Browser, ConsoleMessage, Page, Playwright
 
 ROOT = Path(__file__).resolve().parents[2]
 CHROMIUM = "/usr/bin/chromium"
@@ -37,7 +38,10 @@ CHROMIUM_ARGS = [
 ]
 START_TIMEOUT_S = 30.0
 SETTLE_TIMEOUT_MS = 60_000
-BACKGROUND = (0xEE, 0xF0, 0xF3)  # the viewer's scene background (viewer.js)
+#: SwiftShader's performance note whenever the canvas is read back; harmless.
+READ_PIXELS_STALL = re.compile(r"GPU stall due to ReadPixels")
+#: Chrome logs every 4xx answer, also the ones a test or figure provokes on purpose.
+FAILED_LOAD = re.compile(r"^Failed to load resource: the server responded with a status of 4\d\d")
 
 
 def free_port() -> int:
@@ -95,6 +99,38 @@ def launch(playwright: Playwright) -> Browser:
     return playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
 
 
+@dataclass
+class Console:
+    """The console errors and warnings, and the uncaught errors, of the pages it watches."""
+
+    messages: list[str] = field(default_factory=list)
+    failed_loads_allowed: bool = False
+
+    def watch(self, page: Page) -> None:
+        page.on("console", self._record)
+        page.on("pageerror", lambda error: self.messages.append(f"pageerror: {error}"))
+
+    def _record(self, message: ConsoleMessage) -> None:
+        if message.type in ("error", "warning"):
+            self.messages.append(f"console.{message.type}: {message.text}")
+
+    def allow_failed_loads(self) -> None:
+        """4xx answers are provoked on purpose: Chrome's "Failed to load resource" is expected."""
+        self.failed_loads_allowed = True
+
+    def unexpected(self) -> list[str]:
+        """Every message but ReadPixels stalls (and allowed failed loads)."""
+
+        def allowed(line: str) -> bool:
+            text = line.split(": ", 1)[1]
+            return bool(
+                READ_PIXELS_STALL.search(text)
+                or (self.failed_loads_allowed and FAILED_LOAD.match(text))
+            )
+
+        return [line for line in self.messages if not allowed(line)]
+
+
 def viewer_url(base: str, recipe: str | None = None, **params: object) -> str:
     """The viewer's address for ``recipe`` with ``params`` in the query (a shared link)."""
     query = {"recipe": recipe, **params} if recipe else params
@@ -127,19 +163,29 @@ def canvas_png(page: Page, path: Path | str | None = None) -> bytes:
     return png
 
 
-def canvas_pixels(page: Page, path: Path | str | None = None) -> np.ndarray:
-    """The 3D view as an (h, w, 3) uint8 RGB array."""
-    with Image.open(io.BytesIO(canvas_png(page, path))) as image:
-        return np.asarray(image.convert("RGB"))
+def canvas_pixels(page: Page) -> np.ndarray:
+    """The 3D view's last frame as an (h, w, 3) uint8 RGB array, top row first."""
+    width, height, data = page.evaluate(
+        """() => {
+            const gl = window.procmod.viewer.renderer.getContext();
+            const [w, h] = [gl.drawingBufferWidth, gl.drawingBufferHeight];
+            const rgba = new Uint8Array(w * h * 4);
+            gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, rgba);
+            let text = '';
+            for (let i = 0; i < rgba.length; i += 0x8000) {
+                text += String.fromCharCode(...rgba.subarray(i, i + 0x8000));
+            }
+            return [w, h, btoa(text)];
+        }"""
+    )
+    rgba = np.frombuffer(base64.b64decode(data), np.uint8).reshape(height, width, 4)
+    return rgba[::-1, :, :3]
 
 
 def foreground(pixels: np.ndarray, tolerance: int = 12) -> np.ndarray:
-    """(h, w) bool: pixels that are neither the background nor a grey (the ground grid).
-
-    The grid and background are neutral greys; the model's parts are coloured
-    and shaded, so a pixel counts when its channels spread by more than
-    ``tolerance`` or it is far from the background.
-    """
+    """(h, w) bool: the coloured pixels of (h, w, 3) ``pixels``, whose channels spread
+    by more than ``tolerance``. The background and the ground grid are neutral
+    greys; the model's parts are coloured and shaded."""
     rgb = pixels.astype(np.int16)
     spread = rgb.max(axis=2) - rgb.min(axis=2)
     return spread > tolerance

@@ -146,7 +146,7 @@ def test_a_shared_url_restores_the_parameters(page, browser, server, console, sc
     other = browser.new_context(viewport=page.viewport_size)
     try:
         opened = other.new_page()
-        opened.on("console", console.record)
+        console.watch(opened)
         assert open_viewer(opened, link) == "ready"
         restored = state(opened)
         assert restored["params"] == shared["params"]
