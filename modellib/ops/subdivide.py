@@ -176,12 +176,25 @@ def sqrt2_step(
     out_diagonal = np.concatenate([diagonal[kept_faces], quad])
 
     # ---- geometry -------------------------------------------------------------------
+    # One pass per coordinate: the values at R's corners give the face sums and, read
+    # at each corner's successor, the 1-ring sums of the vertex rule.
     r_vertex = corners[r_corner]
     r_sizes = np.diff(r_offsets)
+    r_next = nxt if in_r is None else grouping.next_in_segment(r_offsets)
     out_vertices = np.empty((num_vertices + len(r_sizes), 3))
-    points = out_vertices[num_vertices:]
-    sums = grouping.segment_sum(vertices.take(r_vertex, axis=0), r_offsets)
-    np.divide(sums, r_sizes[:, None], out=points)
+    moved, points = out_vertices[:num_vertices], out_vertices[num_vertices:]
+    moved[:] = vertices
+    if s > 0.0:
+        boundary = h0[~two]
+        fixed = np.concatenate([corners[boundary], corners[nxt[boundary]], corners[kept_corner]])
+        moving, keep_w, ring_w = _vertex_weights(r_vertex, fixed, num_vertices, s, weights)
+    for k in range(3):
+        coord = np.ascontiguousarray(vertices[:, k])
+        at_corner = coord.take(r_vertex)
+        points[:, k] = grouping.segment_sum(at_corner, r_offsets) / r_sizes
+        if s > 0.0:
+            ring = np.bincount(r_vertex, weights=at_corner.take(r_next), minlength=num_vertices)
+            moved[moving, k] = keep_w * coord[moving] + ring_w * ring[moving]
     if s < 1.0:
         flat = np.flatnonzero(diagonal[r_faces])
         if len(flat):
@@ -190,20 +203,6 @@ def sqrt2_step(
                 vertices.take(corners[start], axis=0) + vertices.take(corners[start + 2], axis=0)
             )
             points[flat] = mid if s == 0.0 else (1.0 - s) * mid + s * points[flat]
-
-    out_vertices[:num_vertices] = vertices
-    if s > 0.0:
-        boundary = h0[~two]
-        fixed = np.concatenate([corners[boundary], corners[nxt[boundary]], corners[kept_corner]])
-        _smooth_vertices(
-            out_vertices[:num_vertices],
-            vertices,
-            r_vertex,
-            corners[nxt[r_corner]],
-            fixed,
-            s,
-            weights,
-        )
     return Sqrt2Result(out_vertices, out_corners, out_offsets, parents, out_diagonal)
 
 
@@ -291,40 +290,35 @@ def check_beta(beta: Mapping[int, float] | None) -> dict[int, float]:
 # ---- helpers ------------------------------------------------------------------------
 
 
-def _smooth_vertices(
-    moved: np.ndarray,
-    vertices: np.ndarray,
-    tail: np.ndarray,
-    head: np.ndarray,
-    fixed: np.ndarray,
-    s: float,
-    weights: dict[int, float],
-) -> None:
-    """Apply the vertex rule to ``moved`` (V, 3), a copy of ``vertices``, in place.
+def _vertex_weights(
+    tail: np.ndarray, fixed: np.ndarray, num_vertices: int, s: float, weights: dict[int, float]
+) -> tuple[np.ndarray | slice, np.ndarray, np.ndarray]:
+    """The vertices that move under the vertex rule and its two weights.
 
-    ``tail``/``head`` (H,) are the end vertices of the half-edges of R's faces and
-    ``fixed`` the vertices on a mesh boundary or in a face outside R. A vertex of R
-    that is not fixed is eligible: all its outgoing half-edges lie in R's faces, so
-    the heads summed per tail give its full 1-ring ``Σ v_j`` and their count its
-    valence n. Other vertices keep their position.
+    ``tail`` (H,) holds the start vertex of every half-edge of R's faces and ``fixed``
+    the vertices on a mesh boundary or in a face outside R. A vertex of R that is not
+    fixed moves: all its outgoing half-edges lie in R's faces, so their count is its
+    valence n and their heads summed give its full 1-ring ``Σ v_j``.
+
+    Returns
+    -------
+    moving : (M,) int64 vertex ids, or a full slice when every vertex moves
+    keep_w : (M,) float64 ``1 - s β_n``
+    ring_w : (M,) float64 ``s β_n / n``
     """
-    num_vertices = len(vertices)
     valence = np.bincount(tail, minlength=num_vertices)
     eligible = valence > 0
     eligible[fixed] = False
-    idx = np.flatnonzero(eligible)
-    n = valence[idx]
+    moving = np.flatnonzero(eligible)
+    n = valence[moving]
     table = np.full(int(n.max()) + 1 if len(n) else 1, DEFAULT_BETA)
     for valence_n, weight in weights.items():
         if valence_n < len(table):
             table[valence_n] = weight
     w = s * table[n]
-    if len(idx) == num_vertices:  # uniform on a closed mesh: skip the gathers
-        idx = slice(None)
-    for k in range(3):
-        coord = np.ascontiguousarray(vertices[:, k])
-        ring = np.bincount(tail, weights=coord.take(head), minlength=num_vertices)
-        moved[idx, k] = (1.0 - w) * coord[idx] + (w / n) * ring[idx]
+    if len(moving) == num_vertices:  # uniform on a closed mesh: no gathers needed
+        moving = slice(None)
+    return moving, 1.0 - w, w / n
 
 
 def _check_diagonal(diagonal: np.ndarray, sizes: np.ndarray) -> np.ndarray:
