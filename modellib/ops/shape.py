@@ -169,13 +169,15 @@ def shape_to_curve(
     if not mask.any():
         raise EmptySelectionError("region: the selection has no faces to shape")
 
-    element, sub_offsets = grouping.select_segments(offsets, mask)
-    sub_corners = corners[element]
+    if mask.all():
+        sub_corners, sub_offsets = corners, offsets
+    else:
+        element, sub_offsets = grouping.select_segments(offsets, mask)
+        sub_corners = corners[element]
     used = np.zeros(len(points), dtype=bool)
     used[sub_corners] = True
     vids = np.flatnonzero(used)
-    s = points[vids] @ e1
-    h = points[vids] @ e2
+    s, h = np.stack([e1, e2]) @ points[vids].T  # (2, n): contiguous rows
 
     u = np.union1d(np.linspace(0.0, 1.0, int(samples) + 1), curve.breaks)
     polyline = curve(u)
