@@ -18,7 +18,7 @@ from modellib import recipes
 from .builds import ModelService
 from .config import Settings, get_settings
 from .errors import add_handlers
-from .limits import BodyLimitMiddleware
+from .limits import RequestLimitsMiddleware
 from .routes import health, models
 from .routes.recipes import recipe_router
 
@@ -55,7 +55,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(recipe_router([recipes.get(name) for name in recipes.names()]))
     app.include_router(models.router)
     add_handlers(app)
-    app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_body_bytes)
+    app.add_middleware(RequestLimitsMiddleware, max_bytes=settings.max_body_bytes)
     if settings.cors_origins:
         app.add_middleware(
             CORSMiddleware,

@@ -138,31 +138,28 @@ class BytesResponse(Response):
 
 @dataclass(frozen=True, slots=True)
 class Entry:
-    """One cached result: the bytes of one model in one format, and its headers."""
+    """One cached result: the bytes of one model in one format, with their headers.
 
-    key: str
+    ``headers`` are the raw content type and length, ETag, Content-Location and
+    face and vertex counts; ``timing`` is the Server-Timing of the build.
+    """
+
     body: bytes
-    faces: int
-    vertices: int
-    base: list[tuple[bytes, bytes]] = field(repr=False)
-    timing: bytes = field(repr=False)
+    headers: list[tuple[bytes, bytes]] = field(repr=False)
+    timing: bytes
 
     @classmethod
     def make(cls, key: str, fmt: export.Format, built: Built) -> "Entry":
-        location = f"/api/models/{key}.{extension(fmt)}".encode()
-        base = [
+        headers = [
+            (b"content-type", fmt.media_type.encode()),
+            (b"content-length", str(len(built.body)).encode()),
             (b"etag", etag(key)),
-            (b"content-location", location),
+            (b"content-location", location(key, fmt)),
             (b"x-face-count", str(built.faces).encode()),
             (b"x-vertex-count", str(built.vertices).encode()),
         ]
         timing = f"build;dur={built.build_ms:.1f}, encode;dur={built.encode_ms:.1f}".encode()
-        base_full = [
-            (b"content-type", fmt.media_type.encode()),
-            (b"content-length", str(len(built.body)).encode()),
-            *base,
-        ]
-        return cls(key, built.body, built.faces, built.vertices, base_full, timing)
+        return cls(built.body, headers, timing)
 
     @property
     def nbytes(self) -> int:
@@ -170,20 +167,14 @@ class Entry:
 
     def response(self, cache_control: bytes, hit: bool) -> BytesResponse:
         """The 200 response; Server-Timing reports the build only when this request paid it."""
-        extra = (
-            [
-                (b"cache-control", cache_control),
-                (b"x-cache", b"hit"),
-                (b"server-timing", b"cache;desc=hit"),
-            ]
-            if hit
-            else [
-                (b"cache-control", cache_control),
-                (b"x-cache", b"miss"),
-                (b"server-timing", self.timing),
-            ]
-        )
-        return BytesResponse(self.body, self.base + extra)
+        cache, timing = (b"hit", b"cache;desc=hit") if hit else (b"miss", self.timing)
+        extra = [(b"cache-control", cache_control), (b"x-cache", cache), (b"server-timing", timing)]
+        return BytesResponse(self.body, self.headers + extra)
+
+
+def location(key: str, fmt: export.Format) -> bytes:
+    """The content address of a result: ``/api/models/<key>.<ext>``."""
+    return f"/api/models/{key}.{extension(fmt)}".encode()
 
 
 def etag(key: str) -> bytes:
@@ -194,7 +185,9 @@ def etag(key: str) -> bytes:
     return f'"{key}"'.encode()
 
 
-def not_modified(key: str, fmt: export.Format, if_none_match: str | None, cache_control: bytes):
+def not_modified(
+    key: str, fmt: export.Format, if_none_match: str | None, cache_control: bytes
+) -> BytesResponse | None:
     """A 304 when ``If-None-Match`` names this result (or is ``*``), else None."""
     if not if_none_match:
         return None
@@ -204,7 +197,7 @@ def not_modified(key: str, fmt: export.Format, if_none_match: str | None, cache_
         if candidate in ("*", tag):
             headers = [
                 (b"etag", tag.encode()),
-                (b"content-location", f"/api/models/{key}.{extension(fmt)}".encode()),
+                (b"content-location", location(key, fmt)),
                 (b"cache-control", cache_control),
             ]
             return BytesResponse(b"", headers, status_code=304)

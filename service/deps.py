@@ -1,52 +1,34 @@
-"""Dependency aliases for the routes: the service object, the JSON guard, the format.
+"""What the routes take from a request: the service object and the ``?format=`` choice.
 
-Every dependency here is ``async def`` so that FastAPI calls it on the event
-loop; a plain ``def`` would cost a threadpool hop on every request.
+The build and model routes are the cache-hit path, so they use no ``Depends``:
+each sub-dependency costs FastAPI a recursive solve, measured at about 25 µs a
+request (a third of a cached GET in-process). The service comes from the app
+state and the format is a plain query parameter, resolved here.
 """
 
 from typing import Annotated
 
-from fastapi import Depends, HTTPException, Query, Request
+from fastapi import HTTPException, Query, Request
 
 from modellib.export import FORMATS, Format
 
 from .builds import ModelService
 
+FormatQuery = Annotated[
+    str, Query(description="encoding of the model", json_schema_extra={"enum": list(FORMATS)})
+]
 
-async def get_service(request: Request) -> ModelService:
+
+def service(request: Request) -> ModelService:
     """The app's `ModelService` (made by `create_app`)."""
     return request.app.state.service
 
 
-async def require_json(request: Request) -> None:
-    """415 unless a non-empty body is declared as JSON (no Content-Type is read as JSON)."""
-    content_type = request.headers.get("content-type")
-    if content_type is None or not await request.body():
-        return
-    media_type = content_type.partition(";")[0].strip().lower()
-    if media_type != "application/json" and not media_type.endswith("+json"):
-        raise HTTPException(
-            415, f"Content-Type: expected application/json, got {media_type or 'nothing'!r}"
-        )
-
-
-async def get_format(
-    format: Annotated[
-        str,
-        Query(
-            description="encoding of the model",
-            json_schema_extra={"enum": list(FORMATS)},
-        ),
-    ] = "glb",
-) -> Format:
+def resolve_format(name: str) -> Format:
     """The `Format` named by ``?format=``; 406 for an unknown one."""
-    found = FORMATS.get(format)
+    found = FORMATS.get(name)
     if found is None:
         raise HTTPException(
-            406, f"format: unknown format {format!r}; choose one of {', '.join(FORMATS)}"
+            406, f"format: unknown format {name!r}; choose one of {', '.join(FORMATS)}"
         )
     return found
-
-
-ServiceDep = Annotated[ModelService, Depends(get_service)]
-FormatDep = Annotated[Format, Depends(get_format)]

@@ -10,7 +10,7 @@ from fastapi import APIRouter, HTTPException, Request, Response
 from modellib.export import FORMATS
 
 from ..builds import CACHE_IMMUTABLE, extension, not_modified
-from ..deps import ServiceDep
+from ..deps import service
 from ..errors import ERRORS
 
 router = APIRouter(prefix="/api/models", tags=["models"])
@@ -34,11 +34,12 @@ _BY_EXTENSION = {extension(fmt): fmt for fmt in FORMATS.values()}
         **{status: ERRORS[status] for status in (404, 503)},
     },
 )
-async def get_model(key: str, ext: str, request: Request, service: ServiceDep) -> Response:
+async def get_model(key: str, ext: str, request: Request) -> Response:
     """The model with content key ``key``, encoded as extension ``ext`` (glb, gltf, obj, ...)."""
+    models = service(request)
     fmt = _BY_EXTENSION.get(ext)
-    entry = None if fmt is None else service.cached(key, fmt)
-    found = None if fmt is None or entry is not None else service.lookup(key)
+    entry = None if fmt is None else models.cached(key, fmt)
+    found = None if fmt is None or entry is not None else models.lookup(key)
     if entry is None and found is None:
         raise HTTPException(404, f"key: no model {key}.{ext} (unknown key or extension)")
     unchanged = not_modified(key, fmt, request.headers.get("if-none-match"), CACHE_IMMUTABLE)
@@ -46,5 +47,5 @@ async def get_model(key: str, ext: str, request: Request, service: ServiceDep) -
         return unchanged
     if entry is not None:
         return entry.response(CACHE_IMMUTABLE, hit=True)
-    entry, hit = await service.model(*found, key, fmt)
+    entry, hit = await models.model(*found, key, fmt)
     return entry.response(CACHE_IMMUTABLE, hit)

@@ -9,14 +9,14 @@ gets one typed method per recipe. Unknown names under the same path give 404.
 from collections.abc import Sequence
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Body, Depends, Request, Response
+from fastapi import APIRouter, Body, Request, Response
 from pydantic import BaseModel, ConfigDict, Field, create_model
 
 from modellib.export import FORMATS
 from modellib.recipes import Recipe, RecipeParams, UnknownRecipeError
 
 from ..builds import CACHE_REVALIDATE, canonical_params, model_key, not_modified
-from ..deps import FormatDep, ServiceDep, require_json
+from ..deps import FormatQuery, resolve_format, service
 from ..errors import ERRORS, Error
 
 
@@ -73,16 +73,16 @@ def _build_endpoint(recipe: Recipe):
 
     async def build(
         request: Request,
-        service: ServiceDep,
-        fmt: FormatDep,
         params: Annotated[Params, Body(description=f"{recipe.title} parameters")] = None,
+        format: FormatQuery = "glb",
     ) -> Response:
+        fmt = resolve_format(format)
         canonical = canonical_params(params if params is not None else recipe.Params())
         key = model_key(recipe, canonical)
         unchanged = not_modified(key, fmt, request.headers.get("if-none-match"), CACHE_REVALIDATE)
         if unchanged is not None:
             return unchanged
-        entry, hit = await service.model(recipe, canonical, key, fmt)
+        entry, hit = await service(request).model(recipe, canonical, key, fmt)
         return entry.response(CACHE_REVALIDATE, hit)
 
     build.__doc__ = (
@@ -127,7 +127,6 @@ def recipe_router(recipes: Sequence[Recipe]) -> APIRouter:
             summary=f"Build {recipe.title}",
             response_class=Response,
             responses=_MODEL_RESPONSES,
-            dependencies=[Depends(require_json)],
         )
 
     @router.post("/{name}/model", include_in_schema=False)

@@ -104,16 +104,16 @@ def app(test_recipes: dict[str, int], settings: Settings) -> Iterator[FastAPI]:
 @pytest.fixture
 def make_client(
     test_recipes: dict[str, int],
-) -> Callable[..., AbstractAsyncContextManager[httpx.AsyncClient]]:
-    """``async with make_client(**setting_overrides) as client``: another app's client."""
+) -> Callable[..., AbstractAsyncContextManager[tuple[FastAPI, httpx.AsyncClient]]]:
+    """``async with make_client(**setting_overrides) as (app, client)``: another app."""
 
     @asynccontextmanager
-    async def make(**overrides: object) -> AsyncIterator[httpx.AsyncClient]:
+    async def make(**overrides: object) -> AsyncIterator[tuple[FastAPI, httpx.AsyncClient]]:
         app = create_app(Settings(**{**TEST_SETTINGS, **overrides}))
         try:
             transport = httpx.ASGITransport(app=app)
             async with httpx.AsyncClient(transport=transport, base_url="http://test") as client:
-                yield client
+                yield app, client
         finally:
             app.state.service.close()
 

@@ -177,7 +177,7 @@ async def test_content_address_is_immutable(client: httpx.AsyncClient):
 
 
 async def test_content_address_is_rebuilt_when_not_cached(make_client):
-    async with make_client(cache_bytes=100) as client:  # too small to keep any model
+    async with make_client(cache_bytes=100) as (_, client):  # too small to keep any model
         posted = await client.post("/api/recipes/crate/model", json={"cells": 4})
         rebuilt = await client.get(posted.headers["content-location"])
         assert rebuilt.status_code == 200 and rebuilt.headers["x-cache"] == "miss"
@@ -322,7 +322,7 @@ async def test_mesh_too_large_from_the_build_is_422(client: httpx.AsyncClient):
 
 
 async def test_build_over_the_timeout_is_503_then_cached(make_client, test_recipes):
-    async with make_client(request_timeout=0.3) as client:
+    async with make_client(request_timeout=0.3) as (_, client):
         body = {"delay": 0.5}
         response = await client.post("/api/recipes/crate/model", json=body)
         assert response.status_code == 503

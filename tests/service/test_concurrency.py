@@ -1,11 +1,17 @@
 """Single-flight builds and a free event loop while builds run."""
 
 import asyncio
+import os
+import signal
 
 import httpx
 import pytest
 
+from modellib import recipes
+
 pytestmark = pytest.mark.anyio
+
+REGISTRY = recipes.names()  # the real recipes: process workers import only those
 
 
 async def test_100_concurrent_identical_requests_build_once(
@@ -44,3 +50,22 @@ async def test_a_slow_build_does_not_stall_other_requests(client: httpx.AsyncCli
     assert health.status_code == hit.status_code == other.status_code == 200
     assert hit.headers["x-cache"] == "hit" and other.headers["x-cache"] == "miss"
     assert (await slow).status_code == 200
+
+
+async def test_process_pool_builds_the_same_bytes_and_replaces_a_dead_worker(make_client):
+    name = REGISTRY[0]
+    url = f"/api/recipes/{name}/model"
+    async with make_client(build_pool="process") as (app, processes), make_client() as (_, threads):
+        by_process, by_thread = await processes.post(url, json={}), await threads.post(url, json={})
+        assert by_process.status_code == by_thread.status_code == 200
+        assert by_process.headers["etag"] == by_thread.headers["etag"]
+        assert by_process.content == by_thread.content
+        broken = app.state.service._pool
+        workers = list(broken._processes.values())
+        for worker in workers:
+            os.kill(worker.pid, signal.SIGKILL)
+        for worker in workers:
+            worker.join(timeout=10)
+        again = await processes.post(url, params={"format": "obj"}, json={})  # a new build
+        assert again.status_code == 200 and again.headers["x-cache"] == "miss"
+        assert app.state.service._pool is not broken
