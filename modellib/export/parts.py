@@ -226,13 +226,16 @@ def split_parts(
     Returns
     -------
     PartMeshes, vertices and triangles grouped by part; within a part, vertices are
-    in the order of their first corner and triangles in face order.
+    in the order of their fans' root corners (see `_fan_roots`) and triangles in
+    face order.
     """
     cos_crease = np.cos(np.radians(check_crease_angle(crease_angle)))
     topo = topology if topology is not None else Topology(len(vertices), corners, offsets)
     area = face_area_vectors(vertices, corners, offsets)
-    length = np.linalg.norm(area, axis=1, keepdims=True)
-    unit = np.divide(area, length, out=np.zeros_like(area), where=length > 0)
+    length = np.linalg.norm(area, axis=1)
+    # per-axis columns: 1-D gathers are about twice as fast as row gathers
+    area_t = np.ascontiguousarray(area.T)  # (3, F)
+    unit_t = np.divide(area_t, length, out=np.zeros_like(area_t), where=length > 0)
     face = topo.face_of_corner
     twin = topo.twin
     nxt = topo.next_corner
@@ -241,31 +244,26 @@ def split_parts(
     h = np.flatnonzero(twin > np.arange(len(twin)))
     t = twin[h]
     f, g = face[h], face[t]
+    cos = unit_t[0][f] * unit_t[0][g] + unit_t[1][f] * unit_t[1][g] + unit_t[2][f] * unit_t[2][g]
     smooth = (
         (face_part[f] == face_part[g])
         & (corners[t] == corners[nxt[h]])  # opposite directions: a proper 2-face edge
-        & (np.einsum("ij,ij->i", unit[f], unit[g]) >= cos_crease)
+        & (cos >= cos_crease)
     )
     h, t = h[smooth], t[smooth]
     # half-edge c runs v -> w; its twin w -> v ends at v, so corner next(twin c) sits at v
-    a = np.concatenate([h, t])
-    b = nxt[np.concatenate([t, h])]
-    fan = grouping.path_labels(len(corners), a, b)  # numbered by first corner
+    fan = _fan_roots(np.concatenate([h, t]), nxt[np.concatenate([t, h])], corners)
 
-    running = np.maximum.accumulate(fan)
-    is_first = np.ones(len(fan), dtype=bool)
-    is_first[1:] = running[1:] != running[:-1]
-    first_corner = np.flatnonzero(is_first)  # (N,) first corner of each fan
-    fan_part = face_part[face[first_corner]]
-    order = _stable_order(fan_part, num_parts)
-    vertex_of_fan = np.empty(len(order), dtype=np.int64)
-    vertex_of_fan[order] = np.arange(len(order), dtype=np.int64)
-    corner_vertex = vertex_of_fan[fan]  # (C,)
+    roots = np.flatnonzero(fan == np.arange(len(fan)))  # (N,) one corner per fan
+    root_part = face_part[face[roots]]
+    order = _stable_order(root_part, num_parts)
+    vertex_of_root = np.empty(len(fan), dtype=np.int64)
+    vertex_of_root[roots[order]] = np.arange(len(order), dtype=np.int64)
+    corner_vertex = vertex_of_root[fan]  # (C,) output vertex of each corner
 
     n = len(order)
-    weights = area[face]
     sums = np.stack(
-        [np.bincount(corner_vertex, weights=weights[:, k], minlength=n) for k in range(3)],
+        [np.bincount(corner_vertex, weights=area_t[k][face], minlength=n) for k in range(3)],
         axis=1,
     )
     norm = np.linalg.norm(sums, axis=1, keepdims=True)
@@ -275,13 +273,46 @@ def split_parts(
     tri_part = face_part[tri_face]
     tri_order = _stable_order(tri_part, num_parts)
     return PartMeshes(
-        positions=vertices[corners[first_corner[order]]],
+        positions=vertices[corners[roots[order]]],
         normals=normals,
-        vertex_offsets=grouping.sizes_to_offsets(np.bincount(fan_part, minlength=num_parts)),
+        vertex_offsets=grouping.sizes_to_offsets(np.bincount(root_part, minlength=num_parts)),
         triangles=corner_vertex[tri[tri_order]],
         triangle_offsets=grouping.sizes_to_offsets(np.bincount(tri_part, minlength=num_parts)),
         triangle_face=tri_face[tri_order],
     )
+
+
+def _fan_roots(a: np.ndarray, b: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """One root corner per fan, for fans given as links ``a[i] -> b[i]`` between corners.
+
+    Every corner has at most one out-link and one in-link, and all corners of a fan
+    sit at one vertex, so a fan is a path or a cycle no longer than the largest
+    number of corners at a vertex, L. Pointer doubling for ceil(log2 L) rounds
+    carries each corner forward to its path's end and the minimum of its cycle;
+    the root is the path's end, or the cycle's smallest corner. (Like
+    `grouping.path_labels`, but one direction and a known bound make it several
+    times faster on this path, and roots need no renumbering.)
+
+    Parameters
+    ----------
+    a, b : (m,) int64 distinct corners each
+    corners : (C,) int64 vertex of each corner
+
+    Returns
+    -------
+    (C,) int64 root corner of each corner's fan; roots are their own root.
+    """
+    num = len(corners)
+    succ = np.arange(num, dtype=np.int64)
+    succ[a] = b
+    linked = np.zeros(num, dtype=bool)
+    linked[a] = True
+    low = np.arange(num, dtype=np.int64)
+    longest = int(np.bincount(corners).max()) if num else 0
+    for _ in range(max(longest - 1, 0).bit_length()):
+        np.minimum(low, low[succ], out=low)
+        succ = succ[succ]
+    return np.where(linked[succ], low, succ)
 
 
 def part_meshes(model: Model, parts: Parts, crease_angle: float = CREASE_ANGLE) -> PartMeshes:

@@ -7,10 +7,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from modellib import Model
+from modellib import Model, grouping
 from modellib.errors import ExportError
 from modellib.export import assign_parts, split_parts
-from modellib.export.parts import part_meshes, root_name
+from modellib.export.parts import _fan_roots, part_meshes, root_name
 from modellib.topology import face_area_vectors, face_normals
 
 
@@ -224,3 +224,27 @@ def test_bad_crease_angle(angle):
     m = Model.box()
     with pytest.raises(ExportError, match="crease_angle"):
         part_meshes(m, assign_parts(m), angle)
+
+
+@given(data=st.data(), n=st.integers(1, 40))
+@settings(max_examples=40, deadline=None)
+def test_fan_roots_partition_paths_and_cycles(data, n):
+    # random disjoint paths and cycles over n corners, all at one vertex
+    perm = data.draw(st.permutations(range(n)))
+    cuts = sorted(set(data.draw(st.lists(st.integers(1, n - 1), max_size=n)))) if n > 1 else []
+    closed = data.draw(st.lists(st.booleans(), min_size=len(cuts) + 1, max_size=len(cuts) + 1))
+    a, b = [], []
+    for piece, cycle in zip(np.split(np.array(perm), cuts), closed, strict=True):
+        a += list(piece[:-1])
+        b += list(piece[1:])
+        if cycle and len(piece) > 1:
+            a.append(piece[-1])
+            b.append(piece[0])
+    a, b = np.array(a, dtype=np.int64), np.array(b, dtype=np.int64)
+    roots = _fan_roots(a, b, np.zeros(n, dtype=np.int64))
+    reference = grouping.connected_labels(n, a, b)
+    # same partition: equal roots exactly when in the same component
+    assert np.array_equal(
+        roots[:, None] == roots[None, :], reference[:, None] == reference[None, :]
+    )
+    assert np.array_equal(roots[roots], roots)  # a root is its own root
