@@ -144,8 +144,8 @@ def shape_to_curve(
     EmptySelectionError
         ``region`` holds no face.
     OrientationError
-        "facing" on a region whose faces point inward (an inverted mesh): the
-        area-weighted flux Σ (A_f·ê1)(s_f - c) is negative.
+        "facing" on an inverted mesh: the area-weighted flux Σ (A_f·ê1)(s_f - c) over
+        all faces (the volume, for a closed mesh) is negative.
     CurveMissError
         ``on_miss="raise"`` and some chosen vertex misses the curve.
     """
@@ -169,13 +169,8 @@ def shape_to_curve(
     if not mask.any():
         raise EmptySelectionError("region: the selection has no faces to shape")
 
-    if mask.all():
-        sub_corners, sub_offsets = corners, offsets
-    else:
-        element, sub_offsets = grouping.select_segments(offsets, mask)
-        sub_corners = corners[element]
     used = np.zeros(len(points), dtype=bool)
-    used[sub_corners] = True
+    used[corners[np.repeat(mask, np.diff(offsets))]] = True
     vids = np.flatnonzero(used)
     s, h = np.stack([e1, e2]) @ points[vids].T  # (2, n): contiguous rows
 
@@ -196,7 +191,7 @@ def shape_to_curve(
 
     s_ext = s.max() if sigma > 0 else s.min()
     if vertices == "facing":
-        chosen = _facing(points, sub_corners, sub_offsets, vids, s, centre, sigma, e1, eps)
+        chosen = _facing(points, corners, offsets, mask, vids, centre, sigma, e1, eps)
     elif vertices == "extreme":
         chosen = np.flatnonzero(sigma * s >= sigma * s_ext - eps)
     else:
@@ -304,40 +299,36 @@ def _side(side: object, e1: np.ndarray, cs: np.ndarray, centre: float, extent: f
 
 def _facing(
     points: np.ndarray,
-    sub_corners: np.ndarray,
-    sub_offsets: np.ndarray,
+    corners: np.ndarray,
+    offsets: np.ndarray,
+    mask: np.ndarray,
     vids: np.ndarray,
-    s: np.ndarray,
     centre: float,
     sigma: float,
     e1: np.ndarray,
     eps: float,
 ) -> np.ndarray:
-    """Indices into the region's vertices ``vids`` of those on a face facing side σ.
+    """Indices into the region's vertices ``vids`` of those on a region face facing side σ.
 
-    ``sub_corners``, ``sub_offsets`` are the region's faces; ``s`` (len(vids),) their
-    vertices' ê1 coordinates.
+    The orientation check uses the whole mesh: by the divergence theorem the flux
+    Σ_f (A_f·ê1)(s_f - c) of a closed mesh with outward faces is its volume (> 0)
+    for any c, so a negative flux means inverted faces.
     """
-    lookup = np.empty(len(points), dtype=np.int64)
-    lookup[vids] = np.arange(len(vids))
-    local = lookup[sub_corners]  # region vertex of every region corner
-    area = face_area_vectors(points, sub_corners, sub_offsets)
+    area = face_area_vectors(points, corners, offsets)
     along = area @ e1
-    size = np.linalg.norm(area, axis=1)
-    sizes = np.diff(sub_offsets)
-    face_s = grouping.segment_sum(s[local], sub_offsets) / sizes
-    # divergence theorem: for outward faces this flux is the enclosed volume (> 0)
+    sizes = np.diff(offsets)
+    face_s = grouping.segment_sum((points @ e1)[corners], offsets) / sizes
     flux = float(along @ (face_s - centre))
     if flux < -eps * np.abs(along).sum():
         raise OrientationError(
-            "region: its faces point inward along displacement (the mesh looks inverted), "
-            "so 'facing' would shape the wrong side"
+            "mesh: its faces point inward (negative volume flux along displacement), so "
+            "'facing' would shape the wrong side; the mesh looks inverted"
         )
-    facing = sigma * along >= FACING_MIN_COS * size
-    facing &= size > 0
-    chosen = np.zeros(len(s), dtype=bool)
-    chosen[local[np.repeat(facing, sizes)]] = True
-    return np.flatnonzero(chosen)
+    size = np.linalg.norm(area, axis=1)
+    facing = mask & (sigma * along >= FACING_MIN_COS * size) & (size > 0)
+    on = np.zeros(len(points), dtype=bool)
+    on[corners[np.repeat(facing, sizes)]] = True
+    return np.flatnonzero(on[vids])
 
 
 def _polyline_segments(

@@ -425,3 +425,21 @@ def test_inverted_mesh_with_facing_raises_orientation_error():
     # the other rules do not use normals
     r = shape_to_curve(m.vertices, flipped, m.offsets, mask, WAIST, Z, X, vertices="extreme")
     assert r.report.moved == run(m, WAIST).report.moved
+
+
+def test_inward_facing_region_of_a_valid_shell_is_not_called_inverted():
+    """A closed shell with a cavity: its inner walls face inward, yet the mesh is fine."""
+    outer = Model.box(size=(2, 4, 2))
+    inner = box(cells=(2, 4, 3))
+    quads = inner.corners.reshape(-1, 4)[:, ::-1] + outer.num_vertices
+    shell = Model.from_arrays(
+        np.concatenate([outer.vertices, inner.vertices]),
+        np.concatenate([outer.corners.reshape(-1, 4), quads]),
+    )
+    assert shell.is_closed() and shell.signed_volume() == pytest.approx(16 - 2)
+    cavity = np.arange(shell.num_faces) >= outer.num_faces
+    r = shape_to_curve(shell.vertices, shell.corners, shell.offsets, cavity, WAIST, Z, X)
+    # side σ = +x; the cavity faces with normal +x form its x = -0.5 wall: 5 x 4 vertices
+    changed = moved_mask(shell.vertices, r.vertices)
+    assert r.report.moved == changed.sum() == 5 * 4
+    assert np.all(shell.vertices[changed, 0] == -0.5)
