@@ -131,9 +131,8 @@ def connected_labels(num_nodes: int, a: np.ndarray, b: np.ndarray) -> np.ndarray
     from scipy.sparse import coo_array
     from scipy.sparse.csgraph import connected_components
 
-    graph = coo_array(
-        (np.ones(len(a), dtype=np.int8), (a, b)), shape=(num_nodes, num_nodes)
-    ).tocsr()
+    # float64 data: scipy's graph routines would otherwise convert a copy
+    graph = coo_array((np.ones(len(a)), (a, b)), shape=(num_nodes, num_nodes)).tocsr()
     _, labels = connected_components(graph, directed=False)
     # renumber deterministically: by first occurrence
     first = np.full(labels.max() + 1 if num_nodes else 0, num_nodes, dtype=np.int64)
@@ -141,3 +140,52 @@ def connected_labels(num_nodes: int, a: np.ndarray, b: np.ndarray) -> np.ndarray
     rank = np.empty_like(first)
     rank[np.argsort(first, kind="stable")] = np.arange(len(first))
     return rank[labels]
+
+
+def path_labels(num_nodes: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Label the components of a graph made of disjoint paths and cycles.
+
+    Each node has at most one out-link and one in-link (``a`` and ``b`` each hold
+    distinct nodes). Minimum labels are spread along the links by pointer
+    doubling, so the cost is O(m log L) for m links and longest path L, with no
+    general graph search.
+
+    Parameters
+    ----------
+    num_nodes : int
+    a, b : (m,) int64 links ``a[i] -> b[i]``
+
+    Returns
+    -------
+    (num_nodes,) int64 component id per node, numbered by each component's smallest
+    node (the same numbering as `connected_labels`).
+    """
+    mark = np.zeros(num_nodes, dtype=bool)
+    mark[a] = True
+    mark[b] = True
+    nodes = np.flatnonzero(mark)
+    local = np.empty(num_nodes, dtype=np.int64)
+    local[nodes] = np.arange(len(nodes), dtype=np.int64)
+    la, lb = local[a], local[b]
+    succ = np.arange(len(nodes), dtype=np.int64)
+    pred = succ.copy()
+    succ[la] = lb
+    pred[lb] = la
+    fwd = succ.copy()
+    fwd[la] = np.minimum(la, lb)
+    bwd = pred.copy()
+    bwd[lb] = np.minimum(la, lb)
+    # fwd[c] / bwd[c]: the smallest node within 2^k steps ahead of / behind c; once a
+    # doubling round changes nothing, no later round can (the minimum is final)
+    while True:
+        succ = succ[succ]
+        pred = pred[pred]
+        new_fwd = np.minimum(fwd, fwd[succ])
+        new_bwd = np.minimum(bwd, bwd[pred])
+        if np.array_equal(new_fwd, fwd) and np.array_equal(new_bwd, bwd):
+            break
+        fwd, bwd = new_fwd, new_bwd
+    rep = np.arange(num_nodes, dtype=np.int64)
+    rep[nodes] = nodes[np.minimum(fwd, bwd)]
+    first = rep == np.arange(num_nodes, dtype=np.int64)
+    return (np.cumsum(first) - 1)[rep]

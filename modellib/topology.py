@@ -105,10 +105,12 @@ class Topology:
     @cached_property
     def twin(self) -> np.ndarray:
         """(C,) int64 the opposite half-edge of c on a 2-face edge, else -1."""
+        _, order, first, counts = self._edge_grouping
+        start = first[counts == 2]
+        a, b = order[start], order[start + 1]
         twin = np.full(len(self.corners), -1, dtype=np.int64)
-        pairs = self.edge_corners[self.edge_face_count == 2]
-        twin[pairs[:, 0]] = pairs[:, 1]
-        twin[pairs[:, 1]] = pairs[:, 0]
+        twin[a] = b
+        twin[b] = a
         return twin
 
     @cached_property
@@ -142,16 +144,20 @@ class Topology:
         -------
         (C,) int64 fan id per corner (numbered from 0 by first corner).
         """
-        c = np.arange(len(self.corners), dtype=np.int64)
         t = self.twin
         # half-edge c: v -> w; its twin w -> v ends at v, so corner next(t) sits at v.
-        linked = t >= 0
-        a = c[linked]
-        b = self.next_corner[t[linked]]
+        # Each corner has at most one such link and (twin being an involution) is the
+        # target of at most one, so the fans are paths and cycles.
+        if corner_mask is None:
+            a = np.flatnonzero(t >= 0)
+        else:
+            a = np.flatnonzero(corner_mask)
+            a = a[t[a] >= 0]
+        b = self.next_corner[t[a]]
         if corner_mask is not None:
-            keep = corner_mask[a] & corner_mask[b]
+            keep = corner_mask[b]
             a, b = a[keep], b[keep]
-        return grouping.connected_labels(len(self.corners), a, b)
+        return grouping.path_labels(len(self.corners), a, b)
 
     # ---- checks -----------------------------------------------------------------
 

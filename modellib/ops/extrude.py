@@ -1,0 +1,217 @@
+"""Face-region extrusion (paper §3.2, §4.2; spec §2.3): the kernel behind `Model.extrude`.
+
+The region's faces are displaced by a vector and become the caps; one side
+quad per region-boundary half-edge fills the gap. Vertices on the region
+boundary get one copy per fan of region faces around them (so two region faces
+touching only at a vertex stay vertex-manifold); vertices inside the region are
+moved in place. A closed component wholly inside the region has no boundary
+and is simply translated.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import EmptySelectionError, NonManifoldError, OrientationError
+from ..grouping import connected_labels
+from ..topology import Topology
+
+
+@dataclass(frozen=True)
+class ExtrudeResult:
+    """Output of `extrude_faces`.
+
+    Attributes
+    ----------
+    vertices : (V', 3) float64, the old vertices (region-interior ones moved) then the copies
+    corners, offsets : CSR faces; the old faces keep their indices, the side quads follow
+    parents : (F',) int64 source face of every output face (itself for old faces, the
+        region face of its boundary half-edge for a side quad)
+    caps : (R,) int64 output indices of the displaced region faces, ascending
+    sides : (S,) int64 output indices of the side quads, ``F .. F + S - 1``
+    translated_components : number of region pieces without boundary, moved without sides
+    """
+
+    vertices: np.ndarray
+    corners: np.ndarray
+    offsets: np.ndarray
+    parents: np.ndarray
+    caps: np.ndarray
+    sides: np.ndarray
+    translated_components: int
+
+
+def extrude_faces(
+    vertices: np.ndarray,
+    corners: np.ndarray,
+    offsets: np.ndarray,
+    region: np.ndarray,
+    vector: np.ndarray,
+    topology: Topology | None = None,
+) -> ExtrudeResult:
+    """Extrude the faces of ``region`` by ``vector``.
+
+    Parameters
+    ----------
+    vertices : (V, 3) float64
+    corners : (C,) int64 vertex of each face corner
+    offsets : (F + 1,) int64 CSR face offsets
+    region : (F,) bool mask or (R,) int face indices of the faces to extrude
+    vector : (3,) finite, non-zero displacement
+    topology : `Topology` of these faces, computed when None
+
+    Returns
+    -------
+    ExtrudeResult
+        For a region with ``E_b`` boundary half-edges and ``C_b`` boundary
+        corners (``C_b == E_b`` on a manifold region): ``F' = F + E_b``,
+        ``V' = V + C_b`` and ``E' = E + E_b + C_b``. Side quad ``(a, b, b', a')``
+        follows boundary half-edge ``a -> b`` (in corner order), so orientation
+        is kept for outward and inward vectors alike.
+
+    Raises
+    ------
+    EmptySelectionError
+        ``region`` holds no face.
+    ValueError
+        ``vector`` is not a finite non-zero 3-vector, or ``region`` is malformed.
+    NonManifoldError
+        An edge at a region vertex has more than two faces.
+    OrientationError
+        A region edge is traversed in the same direction by both of its faces.
+    """
+    d = _check_vector(vector)
+    num_vertices = len(vertices)
+    num_faces = len(offsets) - 1
+    in_region = _region_mask(region, num_faces)
+    topo = Topology(num_vertices, corners, offsets) if topology is None else topology
+
+    face = topo.face_of_corner
+    nxt = topo.next_corner
+    twin = topo.twin
+    region_corner = in_region[face]
+    rc = np.flatnonzero(region_corner)
+    _check_around(topo, corners, rc, region_corner)
+
+    # boundary half-edges: region corners whose edge has no region face on the other side
+    t = twin[rc]
+    boundary = rc[(t < 0) | ~in_region[face[t]]]
+    # a fan is a run of region corners around one vertex joined by region-interior edges
+    fan = topo.corner_fans(region_corner)
+    fan_rc = fan[rc]
+    boundary_fan = np.zeros(len(corners), dtype=bool)
+    boundary_fan[fan[boundary]] = True
+    boundary_fan[fan[nxt[boundary]]] = True
+    # a vertex also touched by a non-region face (a bowtie) must not move in place
+    shared = np.zeros(num_vertices, dtype=bool)
+    shared[corners[~region_corner]] = True
+    v_rc = corners[rc]
+    copy = boundary_fan[fan_rc] | shared[v_rc]
+
+    copied = rc[copy]
+    _, first, inverse = np.unique(fan[copied], return_index=True, return_inverse=True)
+    new_corners = corners.copy()
+    new_corners[copied] = num_vertices + inverse
+    moved = np.zeros(num_vertices, dtype=bool)
+    moved[v_rc[~copy]] = True
+    new_vertices = np.concatenate([vertices, vertices[corners[copied[first]]] + d])
+    new_vertices[:num_vertices][moved] += d
+
+    a = corners[boundary]
+    b = corners[nxt[boundary]]
+    sides = np.stack([a, b, new_corners[nxt[boundary]], new_corners[boundary]], axis=1)
+    num_sides = len(boundary)
+    out_offsets = np.concatenate(
+        [offsets, offsets[-1] + 4 * np.arange(1, num_sides + 1, dtype=np.int64)]
+    )
+    return ExtrudeResult(
+        vertices=new_vertices,
+        corners=np.concatenate([new_corners, sides.ravel()]),
+        offsets=out_offsets,
+        parents=np.concatenate([np.arange(num_faces, dtype=np.int64), face[boundary]]),
+        caps=np.flatnonzero(in_region),
+        sides=np.arange(num_faces, num_faces + num_sides, dtype=np.int64),
+        translated_components=_closed_pieces(topo, in_region, rc, boundary),
+    )
+
+
+def _check_vector(vector: object) -> np.ndarray:
+    try:
+        d = np.asarray(vector, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"vector: expected a 3-vector of numbers, got {vector!r}") from None
+    if d.shape != (3,):
+        raise ValueError(f"vector: expected shape (3,), got {d.shape}")
+    if not np.all(np.isfinite(d)):
+        raise ValueError(f"vector: must be finite, got {vector!r}")
+    if not np.any(d):
+        raise ValueError("vector: must be non-zero")
+    return d
+
+
+def _region_mask(region: object, num_faces: int) -> np.ndarray:
+    r = np.asarray(region)
+    if r.dtype == bool:
+        if r.shape != (num_faces,):
+            raise ValueError(f"region: bool mask must have shape ({num_faces},), got {r.shape}")
+        mask = r
+    elif r.ndim == 1 and (r.size == 0 or np.issubdtype(r.dtype, np.integer)):
+        if r.size and (r.min() < -num_faces or r.max() >= num_faces):
+            raise ValueError(f"region: face index out of range for {num_faces} faces")
+        mask = np.zeros(num_faces, dtype=bool)
+        mask[r.astype(np.int64)] = True
+    else:
+        raise ValueError("region: expected an (F,) bool mask or (R,) integer face indices")
+    if not mask.any():
+        raise EmptySelectionError("region: the selection has no faces to extrude")
+    return mask
+
+
+def _check_around(
+    topo: Topology, corners: np.ndarray, rc: np.ndarray, region_corner: np.ndarray
+) -> None:
+    """Raise unless every edge at a region vertex is manifold and region edges are oriented."""
+    count = topo.edge_face_count
+    if count.max() > 2:
+        at_region = np.zeros(topo.num_vertices, dtype=bool)
+        at_region[corners[rc]] = True
+        touches = at_region[corners] | at_region[corners[topo.next_corner]]
+        bad = np.flatnonzero(touches & (count[topo.edge_of_corner] > 2))
+        if len(bad):
+            a, b = corners[bad[0]], corners[topo.next_corner[bad[0]]]
+            raise NonManifoldError(
+                f"region: edge ({a}, {b}) at the region has "
+                f"{count[topo.edge_of_corner[bad[0]]]} faces (at most 2 allowed)"
+            )
+    t = topo.twin[rc]
+    has_twin = t >= 0
+    same = corners[t[has_twin]] == corners[rc[has_twin]]
+    if same.any():
+        c = rc[has_twin][np.argmax(same)]
+        raise OrientationError(
+            f"region: faces {topo.face_of_corner[c]} and {topo.face_of_corner[topo.twin[c]]} "
+            f"traverse their shared edge ({corners[c]}, {corners[topo.next_corner[c]]}) "
+            "in the same direction"
+        )
+
+
+def _closed_pieces(
+    topo: Topology, in_region: np.ndarray, rc: np.ndarray, boundary: np.ndarray
+) -> int:
+    """Number of edge-connected region pieces that have no boundary half-edge."""
+    face = topo.face_of_corner
+    on_boundary = np.zeros(topo.num_faces, dtype=bool)
+    on_boundary[face[boundary]] = True
+    if not np.any(in_region & ~on_boundary):
+        return 0
+    region_faces = np.flatnonzero(in_region)
+    local = np.cumsum(in_region) - 1
+    t = topo.twin[rc]
+    inner = t >= 0
+    inner[inner] = in_region[face[t[inner]]]
+    piece = connected_labels(len(region_faces), local[face[rc[inner]]], local[face[t[inner]]])
+    has_boundary = np.zeros(piece.max() + 1, dtype=bool)
+    has_boundary[piece[on_boundary[region_faces]]] = True
+    return int(np.count_nonzero(~has_boundary))
