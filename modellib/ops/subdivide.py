@@ -115,7 +115,7 @@ def sqrt2_step(
     sizes = np.diff(offsets)
     diagonal = _check_diagonal(diagonal, sizes)
     in_r = _region_mask(region, num_faces)
-    h0, h1, two = _checked_edges(topo, sizes)
+    h0, h1, two, a0, b0 = _checked_edges(topo, sizes)
     foc = topo.face_of_corner
     nxt = topo.next_corner
 
@@ -125,7 +125,7 @@ def sqrt2_step(
         face_point = np.arange(num_vertices, num_vertices + num_faces, dtype=np.int64)
         emit = slice(None)
         quad = two
-        h = h0
+        h, a, b = h0, a0, b0
         r_corner, r_offsets = slice(None), offsets
         kept_faces = np.empty(0, np.int64)
         kept_corner, kept_offsets = kept_faces, np.zeros(1, np.int64)
@@ -137,7 +137,10 @@ def sqrt2_step(
         r1 = two & in_r[foc[h1]]
         emit = np.flatnonzero(r0 | r1)
         quad = r0[emit] & r1[emit]
-        h = np.where(r0[emit], h0[emit], h1[emit])  # the half-edge inside an R face
+        own = r0[emit]  # the R face holds h0 (a0 -> b0), else h1 (b0 -> a0)
+        h = np.where(own, h0[emit], h1[emit])
+        a = np.where(own, a0[emit], b0[emit])
+        b = np.where(own, b0[emit], a0[emit])
         r_corner, r_offsets = grouping.select_segments(offsets, in_r)
         kept_faces = np.flatnonzero(~in_r)
         kept_corner, kept_offsets = grouping.select_segments(offsets, ~in_r)
@@ -146,16 +149,15 @@ def sqrt2_step(
     other = foc[h1[emit]]  # F2 of an interior-R edge (meaningless elsewhere)
     p_own = face_point[face]
     new = np.empty((len(face), 4), dtype=np.int64)
-    new[:, 0] = corners[h]
+    new[:, 0] = a
     new[:, 3] = p_own
     if quad.all():
         new[:, 1] = face_point[other]
-        new[:, 2] = corners[nxt[h]]
+        new[:, 2] = b
         new_corners = new.reshape(-1)
         new_offsets = np.arange(0, 4 * len(face) + 1, 4, dtype=np.int64)
         other_parent = other
     else:  # triangles (a, b, p_F): slot 1 holds b, slot 2 p_F, slot 3 is dropped
-        b = corners[nxt[h]]
         new[:, 1] = np.where(quad, face_point[other], b)
         new[:, 2] = np.where(quad, b, p_own)
         slot = np.ones(new.shape, dtype=bool)
@@ -357,10 +359,12 @@ def _region_mask(region: np.ndarray | None, num_faces: int) -> np.ndarray | None
     return mask
 
 
-def _checked_edges(topo: Topology, sizes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """First and second half-edge of every edge, plus the 2-face mask; validates the mesh.
+def _checked_edges(topo: Topology, sizes: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Validate the mesh and return, per edge, ``(h0, h1, two, a0, b0)``.
 
-    ``h1`` equals ``h0`` on 1-face edges so that it can be used as an index.
+    ``h0``/``h1`` are its first and second half-edge (``h1 == h0`` on a 1-face edge, so
+    it can be used as an index), ``two`` marks 2-face edges and half-edge ``h0`` runs
+    from vertex ``a0`` to ``b0``; after the checks, ``h1`` runs from ``b0`` to ``a0``.
     """
     if len(sizes) and sizes.min() < 3:
         f = int(np.argmax(sizes < 3))
@@ -375,11 +379,12 @@ def _checked_edges(topo: Topology, sizes: np.ndarray) -> tuple[np.ndarray, np.nd
     h0 = ec[:, 0]
     two = count == 2
     h1 = np.where(two, ec[:, 1], h0)
-    same = two & (topo.corners[h0] == topo.corners[h1])
+    a0 = topo.corners[h0]
+    same = two & (topo.corners[h1] == a0)
     if same.any():
         e = int(np.argmax(same))
         raise OrientationError(
             f"corners: faces {topo.face_of_corner[h0[e]]} and {topo.face_of_corner[h1[e]]} "
             f"traverse edge {tuple(topo.edges[e].tolist())} in the same direction"
         )
-    return h0, h1, two
+    return h0, h1, two, a0, topo.corners[topo.next_corner[h0]]
