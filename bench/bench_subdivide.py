@@ -6,10 +6,13 @@ applies here) and with the topology built inside the call (the fair match for
 the peer, which derives its own edges). The peer is `trimesh.remesh.subdivide`
 on a triangulated box with about the same number of output faces (T triangles
 -> 4T). Figures are output faces per second, the median of several runs after a
-warm-up.
+warm-up; the three timings are interleaved run by run so that a busy machine
+slows all of them alike.
 """
 
 from __future__ import annotations
+
+import time
 
 import numpy as np
 from trimesh.remesh import subdivide as trimesh_subdivide
@@ -18,7 +21,7 @@ from modellib import Model
 from modellib.ops.subdivide import sqrt2_step
 from modellib.topology import Topology
 
-from .timing import measure, print_rows, row
+from .timing import Timing, print_rows, row
 
 TARGET = 4e6  # output faces per second for the warm step at about 1M input faces
 
@@ -36,23 +39,37 @@ def _triangle_box(output_faces: int) -> tuple[np.ndarray, np.ndarray]:
     return model.vertices.copy(), tris
 
 
+def _interleaved(fns: list, runs: int) -> list[Timing]:
+    """Time each of ``fns`` ``runs`` times, round-robin, after one warm-up round."""
+    samples: list[list[float]] = [[] for _ in fns]
+    for round_ in range(runs + 1):
+        for fn, out in zip(fns, samples, strict=True):
+            start = time.perf_counter()
+            fn()
+            if round_:
+                out.append(time.perf_counter() - start)
+    return [Timing(float(np.median(s)), min(s), max(s), runs) for s in samples]
+
+
 def run(quick: bool = False) -> list[dict]:
     sizes = (10_000, 100_000) if quick else (10_000, 100_000, 1_000_000)
     rows = []
     for size in sizes:
-        runs = 5 if size < 1_000_000 else (5 if quick else 7)
+        runs = {10_000: 41, 100_000: 15}.get(size, 9) // (2 if quick else 1)
         model = _quad_box(size)
         v, c, o, d = model.vertices, model.corners, model.offsets, model.diagonal
         topo = Topology(model.num_vertices, c, o)
         out_faces = sqrt2_step(v, c, o, d, topology=topo).offsets.size - 1
-        warm = measure(
-            lambda v=v, c=c, o=o, d=d, t=topo: sqrt2_step(v, c, o, d, topology=t), runs=runs
-        )
-        cold = measure(lambda v=v, c=c, o=o, d=d: sqrt2_step(v, c, o, d), runs=runs)
-
         tv, tf = _triangle_box(out_faces)
         peer_out = 4 * len(tf)
-        peer = measure(lambda tv=tv, tf=tf: trimesh_subdivide(tv, tf), runs=runs)
+        warm, cold, peer = _interleaved(
+            [
+                lambda v=v, c=c, o=o, d=d, t=topo: sqrt2_step(v, c, o, d, topology=t),
+                lambda v=v, c=c, o=o, d=d: sqrt2_step(v, c, o, d),
+                lambda tv=tv, tf=tf: trimesh_subdivide(tv, tf),
+            ],
+            runs,
+        )
         peer_rate = peer_out / peer.median / 1e6
         peer_name = f"trimesh.remesh.subdivide {len(tf) / 1e3:.0f}k -> {peer_out / 1e3:.0f}k tris"
         label = f"{model.num_faces / 1e3:.0f}k -> {out_faces / 1e3:.0f}k quads"
