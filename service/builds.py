@@ -172,6 +172,41 @@ class Entry:
         return BytesResponse(self.body, self.headers + extra)
 
 
+def _header(kind: str, description: str, **schema: Any) -> dict[str, Any]:
+    return {"description": description, "schema": {"type": kind, **schema}}
+
+
+_ADDRESS_HEADERS = {
+    "ETag": _header("string", "the result's key, quoted (strong)"),
+    "Content-Location": _header("string", "the content address, /api/models/<key>.<ext>"),
+    "Cache-Control": _header("string", "immutable for the content address, else no-cache"),
+}
+MODEL_RESPONSES: dict[int | str, dict[str, Any]] = {
+    200: {
+        "description": "The model bytes, in the format asked for (GLB by default).",
+        "headers": {
+            **_ADDRESS_HEADERS,
+            "X-Cache": _header(
+                "string",
+                "hit, or miss when this request waited for the build",
+                enum=["hit", "miss"],
+            ),
+            "X-Face-Count": _header("integer", "polygon faces of the model"),
+            "X-Vertex-Count": _header("integer", "vertices of the model"),
+            "Server-Timing": _header("string", "build and encode milliseconds on a miss"),
+        },
+        "content": {
+            fmt.media_type: {"schema": {"type": "string", "format": "binary"}}
+            for fmt in export.FORMATS.values()
+        },
+    },
+    304: {
+        "description": "Not modified: If-None-Match names this result.",
+        "headers": _ADDRESS_HEADERS,
+    },
+}
+
+
 def location(key: str, fmt: export.Format) -> bytes:
     """The content address of a result: ``/api/models/<key>.<ext>``."""
     return f"/api/models/{key}.{extension(fmt)}".encode()

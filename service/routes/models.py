@@ -9,7 +9,7 @@ from fastapi import APIRouter, HTTPException, Request, Response
 
 from modellib.export import FORMATS
 
-from ..builds import CACHE_IMMUTABLE, extension, not_modified
+from ..builds import CACHE_IMMUTABLE, MODEL_RESPONSES, extension, not_modified
 from ..deps import service
 from ..errors import ERRORS
 
@@ -22,17 +22,7 @@ _BY_EXTENSION = {extension(fmt): fmt for fmt in FORMATS.values()}
     "/{key}.{ext}",
     operation_id="get_model",
     response_class=Response,
-    responses={
-        200: {
-            "description": "The model bytes (immutable).",
-            "content": {
-                fmt.media_type: {"schema": {"type": "string", "format": "binary"}}
-                for fmt in FORMATS.values()
-            },
-        },
-        304: {"description": "Not modified: If-None-Match names this result."},
-        **{status: ERRORS[status] for status in (404, 503)},
-    },
+    responses={**MODEL_RESPONSES, **{status: ERRORS[status] for status in (404, 503)}},
 )
 async def get_model(key: str, ext: str, request: Request) -> Response:
     """The model with content key ``key``, encoded as extension ``ext`` (glb, gltf, obj, ...)."""

@@ -12,10 +12,15 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Body, Request, Response
 from pydantic import BaseModel, ConfigDict, Field, create_model
 
-from modellib.export import FORMATS
 from modellib.recipes import Recipe, RecipeParams, UnknownRecipeError
 
-from ..builds import CACHE_REVALIDATE, canonical_params, model_key, not_modified
+from ..builds import (
+    CACHE_REVALIDATE,
+    MODEL_RESPONSES,
+    canonical_params,
+    model_key,
+    not_modified,
+)
 from ..deps import FormatQuery, resolve_format, service
 from ..errors import ERRORS, Error
 
@@ -52,19 +57,6 @@ def body_model(recipe: Recipe) -> type[RecipeParams]:
         __doc__=recipe.Params.__doc__ or f"Parameters of the {recipe.title} recipe.",
         __module__=recipe.Params.__module__,
     )
-
-
-_MODEL_RESPONSES: dict[int | str, dict[str, Any]] = {
-    200: {
-        "description": "The model, encoded as ``?format=`` asks (GLB by default).",
-        "content": {
-            fmt.media_type: {"schema": {"type": "string", "format": "binary"}}
-            for fmt in FORMATS.values()
-        },
-    },
-    304: {"description": "Not modified: If-None-Match names this result."},
-    **{status: ERRORS[status] for status in (400, 404, 406, 413, 415, 503)},
-}
 
 
 def _build_endpoint(recipe: Recipe):
@@ -126,7 +118,10 @@ def recipe_router(recipes: Sequence[Recipe]) -> APIRouter:
             operation_id=f"build_{recipe.name}",
             summary=f"Build {recipe.title}",
             response_class=Response,
-            responses=_MODEL_RESPONSES,
+            responses={
+                **MODEL_RESPONSES,
+                **{status: ERRORS[status] for status in (400, 404, 406, 413, 415, 503)},
+            },
         )
 
     @router.post("/{name}/model", include_in_schema=False)
