@@ -231,24 +231,21 @@ def split_parts(
     """
     cos_crease = np.cos(np.radians(check_crease_angle(crease_angle)))
     topo = topology if topology is not None else Topology(len(vertices), corners, offsets)
-    area = face_area_vectors(vertices, corners, offsets)
-    length = np.linalg.norm(area, axis=1)
-    # per-axis columns: 1-D gathers are about twice as fast as row gathers
-    area_t = np.ascontiguousarray(area.T)  # (3, F)
-    unit_t = np.divide(area_t, length, out=np.zeros_like(area_t), where=length > 0)
+    # per-axis columns (3, F): 1-D gathers are about twice as fast as row gathers
+    area = np.ascontiguousarray(face_area_vectors(vertices, corners, offsets).T)
+    length = np.sqrt(area[0] * area[0] + area[1] * area[1] + area[2] * area[2])
     face = topo.face_of_corner
-    twin = topo.twin
     nxt = topo.next_corner
 
-    # one test per edge (half-edge h with its twin t > h), then both directions
-    h = np.flatnonzero(twin > np.arange(len(twin)))
-    t = twin[h]
+    # one test per 2-face edge (half-edges h and t), then a link in each direction
+    pairs = topo.edge_corners[topo.edge_face_count == 2]
+    h, t = pairs[:, 0], pairs[:, 1]
     f, g = face[h], face[t]
-    cos = unit_t[0][f] * unit_t[0][g] + unit_t[1][f] * unit_t[1][g] + unit_t[2][f] * unit_t[2][g]
+    dot = area[0][f] * area[0][g] + area[1][f] * area[1][g] + area[2][f] * area[2][g]
     smooth = (
         (face_part[f] == face_part[g])
-        & (corners[t] == corners[nxt[h]])  # opposite directions: a proper 2-face edge
-        & (cos >= cos_crease)
+        & (corners[t] == corners[nxt[h]])  # opposite directions: consistently oriented
+        & (dot >= cos_crease * length[f] * length[g])  # a zero-area face joins its neighbours
     )
     h, t = h[smooth], t[smooth]
     # half-edge c runs v -> w; its twin w -> v ends at v, so corner next(twin c) sits at v
@@ -262,23 +259,28 @@ def split_parts(
     corner_vertex = vertex_of_root[fan]  # (C,) output vertex of each corner
 
     n = len(order)
-    sums = np.stack(
-        [np.bincount(corner_vertex, weights=area_t[k][face], minlength=n) for k in range(3)],
-        axis=1,
-    )
-    norm = np.linalg.norm(sums, axis=1, keepdims=True)
-    normals = np.divide(sums, norm, out=np.tile(_FALLBACK_NORMAL, (n, 1)), where=norm > 0)
+    sums = [np.bincount(corner_vertex, weights=area[k][face], minlength=n) for k in range(3)]
+    norm = np.sqrt(sums[0] * sums[0] + sums[1] * sums[1] + sums[2] * sums[2])
+    normals = np.empty((n, 3))
+    for k in range(3):
+        fallback = np.full(n, _FALLBACK_NORMAL[k])
+        normals[:, k] = np.divide(sums[k], norm, out=fallback, where=norm > 0)
 
-    tri, tri_face = fan_triangles(offsets)
-    tri_part = face_part[tri_face]
-    tri_order = _stable_order(tri_part, num_parts)
+    # triangles part by part: fan-triangulate the faces in part order, then map the
+    # corner slots of that order back to the model's corners
+    face_order = _stable_order(face_part, num_parts)
+    sizes = np.diff(offsets)[face_order]
+    slots, tri_rank = fan_triangles(grouping.sizes_to_offsets(sizes))
+    shift = offsets[face_order] - (np.cumsum(sizes) - sizes)  # (F,) slot -> corner
+    tri_face = face_order[tri_rank]
+    tri_counts = np.bincount(face_part, weights=np.diff(offsets) - 2, minlength=num_parts)
     return PartMeshes(
         positions=vertices[corners[roots[order]]],
         normals=normals,
         vertex_offsets=grouping.sizes_to_offsets(np.bincount(root_part, minlength=num_parts)),
-        triangles=corner_vertex[tri[tri_order]],
-        triangle_offsets=grouping.sizes_to_offsets(np.bincount(tri_part, minlength=num_parts)),
-        triangle_face=tri_face[tri_order],
+        triangles=corner_vertex[slots + shift[tri_rank, None]],
+        triangle_offsets=grouping.sizes_to_offsets(tri_counts.astype(np.int64)),
+        triangle_face=tri_face,
     )
 
 
