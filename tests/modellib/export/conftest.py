@@ -1,12 +1,9 @@
-"""Hand-built models with named hierarchies for the export tests, and GLB parsing."""
+"""Hand-built models with named hierarchies for the export tests."""
 
 from __future__ import annotations
 
-import json
-import struct
 from collections.abc import Callable
 
-import numpy as np
 import pytest
 
 from modellib import Model
@@ -64,48 +61,3 @@ def blob() -> Model:
 @pytest.fixture
 def make_figure() -> Callable[[], Model]:
     return build_figure
-
-
-def parse_glb(data: bytes) -> tuple[dict, bytes, dict]:
-    """``(document, bin chunk, layout)``; layout holds the header fields and chunk offsets."""
-    magic, version, total = struct.unpack_from("<4sII", data, 0)
-    json_len, json_type = struct.unpack_from("<II", data, 12)
-    bin_start = 20 + json_len
-    bin_len, bin_type = struct.unpack_from("<II", data, bin_start)
-    layout = {
-        "magic": magic,
-        "version": version,
-        "total": total,
-        "json_length": json_len,
-        "json_type": json_type,
-        "bin_offset": bin_start + 8,
-        "bin_length": bin_len,
-        "bin_type": bin_type,
-    }
-    document = json.loads(data[20:bin_start])
-    return document, data[bin_start + 8 : bin_start + 8 + bin_len], layout
-
-
-_DTYPES = {5121: np.uint8, 5123: np.uint16, 5125: np.uint32, 5126: np.float32}
-_WIDTH = {"SCALAR": 1, "VEC3": 3}
-
-
-def read_accessor(document: dict, blob: bytes, index: int) -> np.ndarray:
-    """The data of accessor ``index``: (count,) or (count, 3)."""
-    acc = document["accessors"][index]
-    view = document["bufferViews"][acc["bufferView"]]
-    dtype = np.dtype(_DTYPES[acc["componentType"]])
-    width = _WIDTH[acc["type"]]
-    start = view.get("byteOffset", 0) + acc.get("byteOffset", 0)
-    data = np.frombuffer(blob, dtype=dtype, count=acc["count"] * width, offset=start)
-    return data.reshape(-1, width) if width > 1 else data
-
-
-@pytest.fixture
-def glb() -> Callable[[bytes], tuple[dict, bytes, dict]]:
-    return parse_glb
-
-
-@pytest.fixture
-def accessor() -> Callable[[dict, bytes, int], np.ndarray]:
-    return read_accessor
