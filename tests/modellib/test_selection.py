@@ -54,11 +54,17 @@ def test_selection_is_monotone_and_a_subset(x, y, x2, y2):
     assert not np.any(o & ~p)
 
 
+# ratios on the cell lines of a 3 × 4 × 2 box (multiples of 1/12) or midway between them,
+# never within the tolerance of a line, where rounding may legitimately decide
+robust_ratio = st.integers(0, 24).map(lambda k: k / 24)
+robust_pair = st.tuples(robust_ratio, robust_ratio).map(sorted).map(tuple)
+
+
 @given(
     st.tuples(*[st.floats(-50, 50)] * 3),
     st.tuples(*[st.floats(0.05, 20)] * 3),
-    ratio_pair,
-    ratio_pair,
+    robust_pair,
+    robust_pair,
 )
 def test_selection_is_invariant_under_translation_and_axis_scaling(t, s, x, z):
     m = Model.box(cells=(3, 4, 2))
