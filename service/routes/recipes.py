@@ -55,7 +55,6 @@ def body_model(recipe: Recipe) -> type[RecipeParams]:
         title,
         __base__=recipe.Params,
         __doc__=recipe.Params.__doc__ or f"Parameters of the {recipe.title} recipe.",
-        __module__=recipe.Params.__module__,
     )
 
 
