@@ -9,12 +9,16 @@ inside the call, as they are for a newly built recipe. The peer is
 of the same fan triangles, which computes smooth vertex normals in the call.
 A second row times `to_glb` with the model's topology already cached, and a
 third the bare write of precomputed arrays with pygltflib (`save_to_bytes`),
-the floor an exporter can approach. Each figure is the median of several runs
-after a warm-up, in million triangles per second (so the ratio column is the
+the floor an exporter can approach. The four take turns run after run, so a
+shared machine's changing load falls on all of them alike. Each figure is the
+median of several runs after a warm-up, in million triangles per second (so the ratio column is the
 speedup over the peer); the spread is in milliseconds per file.
 """
 
 from __future__ import annotations
+
+import time
+from collections.abc import Callable
 
 import numpy as np
 import pygltflib as gl
@@ -24,7 +28,7 @@ from trimesh.exchange.gltf import export_glb
 from modellib import Faces, Model
 from modellib.export import to_glb
 
-from .timing import measure, print_rows, row
+from .timing import Timing, print_rows, row
 
 TARGET_SPEEDUP = 2.0  # to_glb at least 2x faster than trimesh export_glb with normals
 
@@ -90,30 +94,57 @@ def run(quick: bool = False) -> list[dict]:
     return [r for size in sizes for r in _rows(size, runs=5 if quick else 7)]
 
 
+def interleaved(cases: dict[str, tuple[Callable, Callable]], runs: int) -> dict[str, Timing]:
+    """Time ``fn(setup())`` for each case, the cases taking turns run after run.
+
+    Taking turns spreads the load of a shared machine evenly over the cases, so
+    their ratio holds even when the absolute figures drift. One untimed warm-up.
+    """
+    samples: dict[str, list[float]] = {name: [] for name in cases}
+    for i in range(runs + 1):
+        for name, (fn, setup) in cases.items():
+            arg = setup()
+            start = time.perf_counter()
+            fn(arg)
+            if i:
+                samples[name].append(time.perf_counter() - start)
+            del arg
+    return {name: _timing(sorted(s)) for name, s in samples.items()}
+
+
+def _timing(s: list[float]) -> Timing:
+    mid = len(s) // 2
+    median = s[mid] if len(s) % 2 else (s[mid - 1] + s[mid]) / 2
+    return Timing(median, s[0], s[-1], len(s))
+
+
 def _rows(size: int, runs: int) -> list[dict]:
     model = sphere_model(size)
     tris, _ = model.triangles()
     label = f"{len(tris) / 1e6:.2f}M triangles, {len(model.selections)} parts"
     megabytes = len(to_glb(model.copy())) / 1e6
-
-    cold = measure(to_glb, runs=runs, setup=model.copy)
-    peer = measure(
-        lambda mesh: export_glb(mesh, include_normals=True),
-        runs=runs,
-        setup=lambda: trimesh.Trimesh(model.vertices.copy(), tris.copy(), process=False),
-    )
     warm_model = model.copy()
     warm_model.topology.twin  # noqa: B018  (cache the topology)
-    warm = measure(lambda: to_glb(warm_model), runs=runs)
-
     smooth = trimesh.Trimesh(model.vertices.copy(), tris.copy(), process=False)
     arrays = (
         smooth.vertices.astype(np.float32),
         smooth.vertex_normals.astype(np.float32),
         tris.astype(np.uint32),
     )
-    floor = measure(lambda: handmade_glb(*arrays), runs=runs)
     floor_mb = len(handmade_glb(*arrays)) / 1e6
+    timings = interleaved(
+        {
+            "cold": (to_glb, model.copy),
+            "peer": (
+                lambda mesh: export_glb(mesh, include_normals=True),
+                lambda: trimesh.Trimesh(model.vertices.copy(), tris.copy(), process=False),
+            ),
+            "warm": (to_glb, lambda: warm_model),
+            "floor": (lambda a: handmade_glb(*a), lambda: arrays),
+        },
+        runs,
+    )
+    cold, peer, warm, floor = (timings[k] for k in ("cold", "peer", "warm", "floor"))
 
     peer_name = "trimesh export_glb(include_normals=True)"
     at_target = size >= 1_000_000

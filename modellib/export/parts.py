@@ -249,7 +249,10 @@ def split_parts(
     )
     h, t = h[smooth], t[smooth]
     # half-edge c runs v -> w; its twin w -> v ends at v, so corner next(twin c) sits at v
-    fan = _fan_roots(np.concatenate([h, t]), nxt[np.concatenate([t, h])], corners)
+    succ = np.arange(len(corners), dtype=np.int64)
+    succ[h] = nxt[t]
+    succ[t] = nxt[h]
+    fan = _fan_roots(succ, corners)
 
     roots = np.flatnonzero(fan == np.arange(len(fan)))  # (N,) one corner per fan
     root_part = face_part[face[roots]]
@@ -284,20 +287,20 @@ def split_parts(
     )
 
 
-def _fan_roots(a: np.ndarray, b: np.ndarray, corners: np.ndarray) -> np.ndarray:
-    """One root corner per fan, for fans given as links ``a[i] -> b[i]`` between corners.
+def _fan_roots(succ: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """The root corner of each corner's fan, given each corner's successor in its fan.
 
-    Every corner has at most one out-link and one in-link, and all corners of a fan
-    sit at one vertex, so a fan is a path or a cycle no longer than the largest
-    number of corners at a vertex, L. Pointer doubling for ceil(log2 L) rounds
-    carries each corner forward to its path's end and the minimum of its cycle;
+    Every corner has at most one successor and one predecessor, and all corners
+    of a fan sit at one vertex, so a fan is a path or a cycle no longer than the
+    largest number of corners at a vertex, L. Pointer doubling for ceil(log2 L)
+    rounds carries each corner to its path's end and to the minimum of its cycle;
     the root is the path's end, or the cycle's smallest corner. (Like
     `grouping.path_labels`, but one direction and a known bound make it several
-    times faster on this path, and roots need no renumbering.)
+    times faster here, and roots need no renumbering.)
 
     Parameters
     ----------
-    a, b : (m,) int64 distinct corners each
+    succ : (C,) int64 successor of each corner, itself where it has none (overwritten)
     corners : (C,) int64 vertex of each corner
 
     Returns
@@ -305,16 +308,17 @@ def _fan_roots(a: np.ndarray, b: np.ndarray, corners: np.ndarray) -> np.ndarray:
     (C,) int64 root corner of each corner's fan; roots are their own root.
     """
     num = len(corners)
-    succ = np.arange(num, dtype=np.int64)
-    succ[a] = b
-    linked = np.zeros(num, dtype=bool)
-    linked[a] = True
+    first = succ.copy()
     low = np.arange(num, dtype=np.int64)
+    step = np.empty_like(succ)
     longest = int(np.bincount(corners).max()) if num else 0
     for _ in range(max(longest - 1, 0).bit_length()):
-        np.minimum(low, low[succ], out=low)
-        succ = succ[succ]
-    return np.where(linked[succ], low, succ)
+        np.take(low, succ, out=step)
+        np.minimum(low, step, out=low)
+        np.take(succ, succ, out=step)
+        succ, step = step, succ
+    at_end = np.take(first, succ) == succ  # the walk stopped at a path's end
+    return np.where(at_end, succ, low)
 
 
 def part_meshes(model: Model, parts: Parts, crease_angle: float = CREASE_ANGLE) -> PartMeshes:

@@ -241,7 +241,9 @@ def test_fan_roots_partition_paths_and_cycles(data, n):
             a.append(piece[-1])
             b.append(piece[0])
     a, b = np.array(a, dtype=np.int64), np.array(b, dtype=np.int64)
-    roots = _fan_roots(a, b, np.zeros(n, dtype=np.int64))
+    succ = np.arange(n, dtype=np.int64)
+    succ[a] = b
+    roots = _fan_roots(succ, np.zeros(n, dtype=np.int64))
     reference = grouping.connected_labels(n, a, b)
     # same partition: equal roots exactly when in the same component
     assert np.array_equal(
