@@ -142,50 +142,32 @@ def connected_labels(num_nodes: int, a: np.ndarray, b: np.ndarray) -> np.ndarray
     return rank[labels]
 
 
-def path_labels(num_nodes: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Label the components of a graph made of disjoint paths and cycles.
+def path_roots(num_nodes: int, a: np.ndarray, b: np.ndarray, longest: int) -> np.ndarray:
+    """One root per component of a graph made of disjoint paths and cycles.
 
     Each node has at most one out-link and one in-link (``a`` and ``b`` each hold
-    distinct nodes). Minimum labels are spread along the links by pointer
-    doubling, so the cost is O(m log L) for m links and longest path L, with no
-    general graph search.
+    distinct nodes), and no component has more than ``longest`` nodes. Pointer
+    doubling for ceil(log2 L) rounds carries every node to its path's last node
+    while keeping the smallest node seen, which on a cycle is the cycle's
+    minimum: O(n log L) work, with no general graph search.
 
     Parameters
     ----------
     num_nodes : int
     a, b : (m,) int64 links ``a[i] -> b[i]``
+    longest : int, an upper bound on the nodes of a component
 
     Returns
     -------
-    (num_nodes,) int64 component id per node, numbered by each component's smallest
-    node (the same numbering as `connected_labels`).
+    (num_nodes,) int64 root of each node: the last node of its path (itself when
+    unlinked), or the smallest node of its cycle.
     """
-    mark = np.zeros(num_nodes, dtype=bool)
-    mark[a] = True
-    mark[b] = True
-    nodes = np.flatnonzero(mark)
-    local = np.empty(num_nodes, dtype=np.int64)
-    local[nodes] = np.arange(len(nodes), dtype=np.int64)
-    la, lb = local[a], local[b]
-    succ = np.arange(len(nodes), dtype=np.int64)
-    pred = succ.copy()
-    succ[la] = lb
-    pred[lb] = la
-    fwd = succ.copy()
-    fwd[la] = np.minimum(la, lb)
-    bwd = pred.copy()
-    bwd[lb] = np.minimum(la, lb)
-    # fwd[c] / bwd[c]: the smallest node within 2^k steps ahead of / behind c; once a
-    # doubling round changes nothing, no later round can (the minimum is final)
-    while True:
+    succ = np.arange(num_nodes, dtype=np.int64)
+    succ[a] = b
+    linked = np.zeros(num_nodes, dtype=bool)
+    linked[a] = True
+    low = np.arange(num_nodes, dtype=np.int64)
+    for _ in range(max(longest - 1, 0).bit_length()):
+        np.minimum(low, low[succ], out=low)
         succ = succ[succ]
-        pred = pred[pred]
-        new_fwd = np.minimum(fwd, fwd[succ])
-        new_bwd = np.minimum(bwd, bwd[pred])
-        if np.array_equal(new_fwd, fwd) and np.array_equal(new_bwd, bwd):
-            break
-        fwd, bwd = new_fwd, new_bwd
-    rep = np.arange(num_nodes, dtype=np.int64)
-    rep[nodes] = nodes[np.minimum(fwd, bwd)]
-    first = rep == np.arange(num_nodes, dtype=np.int64)
-    return (np.cumsum(first) - 1)[rep]
+    return np.where(linked[succ], low, succ)

@@ -130,11 +130,14 @@ class Topology:
         used[self.corners] = True
         return used
 
-    def corner_fans(self, corner_mask: np.ndarray | None = None) -> np.ndarray:
-        """Group the corners around each vertex into fans.
+    def fan_roots(self, corner_mask: np.ndarray | None = None) -> np.ndarray:
+        """One root corner per fan, for each corner in ``corner_mask``.
 
         Two corners at the same vertex are in one fan when their faces share an
-        edge at that vertex and both corners are in ``corner_mask``.
+        edge at that vertex and both corners are in ``corner_mask``. An open fan
+        is a path whose last corner's outgoing edge has no masked face across
+        it; that corner is the root. A closed fan is rooted at its smallest
+        corner. The work is proportional to the masked corners.
 
         Parameters
         ----------
@@ -142,22 +145,45 @@ class Topology:
 
         Returns
         -------
-        (C,) int64 fan id per corner (numbered from 0 by first corner).
+        (K,) int64 fan root of each masked corner, in ascending corner order.
         """
-        t = self.twin
+        num = len(self.corners)
+        idx = np.arange(num, dtype=np.int64) if corner_mask is None else np.flatnonzero(corner_mask)
+        t = self.twin[idx]
         # half-edge c: v -> w; its twin w -> v ends at v, so corner next(t) sits at v.
         # Each corner has at most one such link and (twin being an involution) is the
         # target of at most one, so the fans are paths and cycles.
-        if corner_mask is None:
-            a = np.flatnonzero(t >= 0)
-        else:
-            a = np.flatnonzero(corner_mask)
-            a = a[t[a] >= 0]
+        a = np.flatnonzero(t >= 0)
         b = self.next_corner[t[a]]
         if corner_mask is not None:
             keep = corner_mask[b]
             a, b = a[keep], b[keep]
-        return grouping.path_labels(len(self.corners), a, b)
+            local = np.empty(num, dtype=np.int64)
+            local[idx] = np.arange(len(idx), dtype=np.int64)
+            b = local[b]
+        # a fan holds at most as many corners as its vertex has
+        longest = int(np.bincount(self.corners[idx]).max()) if len(idx) else 0
+        return idx[grouping.path_roots(len(idx), a, b, longest)]
+
+    def corner_fans(self, corner_mask: np.ndarray | None = None) -> np.ndarray:
+        """Group the corners around each vertex into fans (see `fan_roots`).
+
+        Parameters
+        ----------
+        corner_mask : (C,) bool or None (all corners); unmasked corners are singletons
+
+        Returns
+        -------
+        (C,) int64 fan id per corner (numbered from 0 by first corner).
+        """
+        num = len(self.corners)
+        every = np.arange(num, dtype=np.int64)
+        roots = every.copy()
+        roots[slice(None) if corner_mask is None else corner_mask] = self.fan_roots(corner_mask)
+        smallest = np.full(num, num, dtype=np.int64)
+        np.minimum.at(smallest, roots, every)
+        smallest = smallest[roots]
+        return (np.cumsum(smallest == every) - 1)[smallest]
 
     # ---- checks -----------------------------------------------------------------
 

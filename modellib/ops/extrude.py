@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import EmptySelectionError, NonManifoldError, OrientationError
-from ..grouping import connected_labels
+from ..grouping import sizes_to_offsets
 from ..topology import Topology
 
 
@@ -93,25 +93,29 @@ def extrude_faces(
     twin = topo.twin
     region_corner = in_region[face]
     rc = np.flatnonzero(region_corner)
-    _check_around(topo, corners, rc, region_corner)
+    v_rc = corners[rc]
+    t = twin[rc]
+    has_twin = t >= 0
+    _check_manifold(topo, corners, v_rc)
+    _check_orientation(topo, corners, rc, has_twin & (corners[t] == v_rc))
 
     # boundary half-edges: region corners whose edge has no region face on the other side
-    t = twin[rc]
-    boundary = rc[(t < 0) | ~in_region[face[t]]]
-    # a fan is a run of region corners around one vertex joined by region-interior edges
-    fan = topo.corner_fans(region_corner)
-    fan_rc = fan[rc]
+    twin_face = face[t]
+    interior = has_twin & in_region[twin_face]
+    on_boundary = ~interior
+    boundary = rc[on_boundary]
+    # a fan is a run of region corners around one vertex joined by region-interior
+    # edges; an open one is rooted at its last corner, which starts a boundary half-edge
+    root = topo.fan_roots(region_corner)
     boundary_fan = np.zeros(len(corners), dtype=bool)
-    boundary_fan[fan[boundary]] = True
-    boundary_fan[fan[nxt[boundary]]] = True
+    boundary_fan[boundary] = True
     # a vertex also touched by a non-region face (a bowtie) must not move in place
     shared = np.zeros(num_vertices, dtype=bool)
     shared[corners[~region_corner]] = True
-    v_rc = corners[rc]
-    copy = boundary_fan[fan_rc] | shared[v_rc]
+    copy = boundary_fan[root] | shared[v_rc]
 
     copied = rc[copy]
-    _, first, inverse = np.unique(fan[copied], return_index=True, return_inverse=True)
+    _, first, inverse = np.unique(root[copy], return_index=True, return_inverse=True)
     new_corners = corners.copy()
     new_corners[copied] = num_vertices + inverse
     moved = np.zeros(num_vertices, dtype=bool)
@@ -133,7 +137,9 @@ def extrude_faces(
         parents=np.concatenate([np.arange(num_faces, dtype=np.int64), face[boundary]]),
         caps=np.flatnonzero(in_region),
         sides=np.arange(num_faces, num_faces + num_sides, dtype=np.int64),
-        translated_components=_closed_pieces(topo, in_region, rc, boundary),
+        translated_components=_closed_pieces(
+            num_faces, in_region, face[rc], twin_face, interior, copy
+        ),
     )
 
 
@@ -169,27 +175,29 @@ def _region_mask(region: object, num_faces: int) -> np.ndarray:
     return mask
 
 
-def _check_around(
-    topo: Topology, corners: np.ndarray, rc: np.ndarray, region_corner: np.ndarray
-) -> None:
-    """Raise unless every edge at a region vertex is manifold and region edges are oriented."""
+def _check_manifold(topo: Topology, corners: np.ndarray, v_rc: np.ndarray) -> None:
+    """Raise unless every edge at a region vertex (``v_rc``) has at most two faces."""
     count = topo.edge_face_count
-    if count.max() > 2:
-        at_region = np.zeros(topo.num_vertices, dtype=bool)
-        at_region[corners[rc]] = True
-        touches = at_region[corners] | at_region[corners[topo.next_corner]]
-        bad = np.flatnonzero(touches & (count[topo.edge_of_corner] > 2))
-        if len(bad):
-            a, b = corners[bad[0]], corners[topo.next_corner[bad[0]]]
-            raise NonManifoldError(
-                f"region: edge ({a}, {b}) at the region has "
-                f"{count[topo.edge_of_corner[bad[0]]]} faces (at most 2 allowed)"
-            )
-    t = topo.twin[rc]
-    has_twin = t >= 0
-    same = corners[t[has_twin]] == corners[rc[has_twin]]
-    if same.any():
-        c = rc[has_twin][np.argmax(same)]
+    if count.max() <= 2:
+        return
+    at_region = np.zeros(topo.num_vertices, dtype=bool)
+    at_region[v_rc] = True
+    touches = at_region[corners] | at_region[corners[topo.next_corner]]
+    bad = np.flatnonzero(touches & (count[topo.edge_of_corner] > 2))
+    if len(bad):
+        a, b = corners[bad[0]], corners[topo.next_corner[bad[0]]]
+        raise NonManifoldError(
+            f"region: edge ({a}, {b}) at the region has "
+            f"{count[topo.edge_of_corner[bad[0]]]} faces (at most 2 allowed)"
+        )
+
+
+def _check_orientation(
+    topo: Topology, corners: np.ndarray, rc: np.ndarray, same_direction: np.ndarray
+) -> None:
+    """Raise when a region half-edge and its twin run the same way (``same_direction`` (K,))."""
+    if same_direction.any():
+        c = rc[np.argmax(same_direction)]
         raise OrientationError(
             f"region: faces {topo.face_of_corner[c]} and {topo.face_of_corner[topo.twin[c]]} "
             f"traverse their shared edge ({corners[c]}, {corners[topo.next_corner[c]]}) "
@@ -198,20 +206,36 @@ def _check_around(
 
 
 def _closed_pieces(
-    topo: Topology, in_region: np.ndarray, rc: np.ndarray, boundary: np.ndarray
+    num_faces: int,
+    in_region: np.ndarray,
+    face_rc: np.ndarray,
+    twin_face: np.ndarray,
+    interior: np.ndarray,
+    copy: np.ndarray,
 ) -> int:
-    """Number of edge-connected region pieces that have no boundary half-edge."""
-    face = topo.face_of_corner
-    on_boundary = np.zeros(topo.num_faces, dtype=bool)
-    on_boundary[face[boundary]] = True
-    if not np.any(in_region & ~on_boundary):
+    """Number of edge-connected region pieces without a boundary half-edge.
+
+    Per region corner (K,): ``face_rc`` its face (ascending), ``twin_face`` the face
+    across its edge, ``interior`` whether that face is in the region, ``copy``
+    whether the corner got a new vertex. A piece without boundary is a whole
+    closed component, so none of its corners is copied: when every region face
+    has a copied corner there is no such piece and no graph search is needed.
+    """
+    from scipy.sparse import csr_array
+    from scipy.sparse.csgraph import connected_components
+
+    touched = np.zeros(num_faces, dtype=bool)
+    touched[face_rc[copy]] = True
+    if not np.any(in_region & ~touched):
         return 0
     region_faces = np.flatnonzero(in_region)
-    local = np.cumsum(in_region) - 1
-    t = topo.twin[rc]
-    inner = t >= 0
-    inner[inner] = in_region[face[t[inner]]]
-    piece = connected_labels(len(region_faces), local[face[rc[inner]]], local[face[t[inner]]])
-    has_boundary = np.zeros(piece.max() + 1, dtype=bool)
-    has_boundary[piece[on_boundary[region_faces]]] = True
-    return int(np.count_nonzero(~has_boundary))
+    num = len(region_faces)
+    local = np.empty(num_faces, dtype=np.int64)
+    local[region_faces] = np.arange(num, dtype=np.int64)
+    rows = local[face_rc[interior]]  # ascending
+    indptr = sizes_to_offsets(np.bincount(rows, minlength=num))
+    graph = csr_array((np.ones(len(rows)), local[twin_face[interior]], indptr), shape=(num, num))
+    num_pieces, piece = connected_components(graph, directed=False)
+    has_copy = np.zeros(num_pieces, dtype=bool)
+    has_copy[piece[touched[region_faces]]] = True
+    return int(num_pieces - np.count_nonzero(has_copy))

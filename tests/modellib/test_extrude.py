@@ -457,3 +457,27 @@ def test_model_level_bad_input():
     with pytest.raises(DuplicateSelectionNameError):
         m.extrude(m.select(x=(1, 1)), (1, 0, 0), label="taken")
     assert m.num_faces == 6
+
+
+@settings(max_examples=30, deadline=None)
+@given(small_cells, st.floats(0.0, 1.0), st.integers(0, 2**32 - 1))
+def test_corner_fans_match_a_general_graph_search(cells, density, seed):
+    # the fans the extrusion relies on, against scipy's connected components
+    from modellib.grouping import connected_labels
+
+    topo = Model.box(cells=cells).topology
+    mask = np.random.default_rng(seed).random(len(topo.corners)) < density
+    c = np.flatnonzero(topo.twin >= 0)
+    a, b = c, topo.next_corner[topo.twin[c]]
+    keep = mask[a] & mask[b]
+    expected = connected_labels(len(topo.corners), a[keep], b[keep])
+    np.testing.assert_array_equal(topo.corner_fans(mask), expected)
+    np.testing.assert_array_equal(topo.corner_fans(), connected_labels(len(topo.corners), a, b))
+    # fan roots: one masked corner per fan, at the fan's vertex
+    masked = np.flatnonzero(mask)
+    roots = topo.fan_roots(mask)
+    np.testing.assert_array_equal(topo.corners[roots], topo.corners[masked])
+    local = np.searchsorted(masked, roots)
+    assert np.all(masked[local] == roots)
+    by_root = connected_labels(len(masked), np.arange(len(masked)), local)
+    np.testing.assert_array_equal(by_root, np.unique(expected[mask], return_inverse=True)[1])
