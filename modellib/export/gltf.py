@@ -121,7 +121,7 @@ def _document(
     # extras go in after pygltflib's serialisation, which drops empty lists and dicts
     if extras is not None:
         document["asset"]["extras"] = extras
-    for node, part in zip(document["nodes"], range(parts.num_parts), strict=True):
+    for part, node in enumerate(document["nodes"]):
         node["extras"] = {
             "name": parts.names[part],
             "labels": list(parts.labels[part]),

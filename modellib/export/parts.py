@@ -5,7 +5,8 @@ under one root part that stands for the whole model. Each face belongs to
 exactly one part, its most specific named selection (`assign_parts`). Each part
 is then cut into a triangle mesh of its own whose vertices are split where the
 surface has a crease, so box edges stay sharp and subdivided surfaces stay
-smooth (`split_parts`).
+smooth (`split_parts`). It also holds what every writer shares: the check of
+the ``metadata`` mapping and the root part's name.
 """
 
 from __future__ import annotations
