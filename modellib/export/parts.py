@@ -227,8 +227,8 @@ def split_parts(
     Returns
     -------
     PartMeshes, vertices and triangles grouped by part; within a part, vertices are
-    in the order of their fans' root corners (see `_fan_roots`) and triangles in
-    face order.
+    in the order of their fans' root corners (see `grouping.path_roots`) and
+    triangles in face order.
     """
     cos_crease = np.cos(np.radians(check_crease_angle(crease_angle)))
     topo = topology if topology is not None else Topology(len(vertices), corners, offsets)
@@ -249,11 +249,11 @@ def split_parts(
         & (dot >= cos_crease * length[f] * length[g])  # a zero-area face joins its neighbours
     )
     h, t = h[smooth], t[smooth]
-    # half-edge c runs v -> w; its twin w -> v ends at v, so corner next(twin c) sits at v
-    succ = np.arange(len(corners), dtype=np.int64)
-    succ[h] = nxt[t]
-    succ[t] = nxt[h]
-    fan = _fan_roots(succ, corners)
+    # half-edge c runs v -> w; its twin w -> v ends at v, so corner next(twin c) sits at v;
+    # a fan of corners holds at most as many corners as its vertex has
+    longest = int(np.bincount(corners).max()) if len(corners) else 0
+    a = np.concatenate([h, t])
+    fan = grouping.path_roots(len(corners), a, nxt[np.concatenate([t, h])], longest)
 
     roots = np.flatnonzero(fan == np.arange(len(fan)))  # (N,) one corner per fan
     root_part = face_part[face[roots]]
@@ -286,40 +286,6 @@ def split_parts(
         triangle_offsets=grouping.sizes_to_offsets(tri_counts.astype(np.int64)),
         triangle_face=tri_face,
     )
-
-
-def _fan_roots(succ: np.ndarray, corners: np.ndarray) -> np.ndarray:
-    """The root corner of each corner's fan, given each corner's successor in its fan.
-
-    Every corner has at most one successor and one predecessor, and all corners
-    of a fan sit at one vertex, so a fan is a path or a cycle no longer than the
-    largest number of corners at a vertex, L. Pointer doubling for ceil(log2 L)
-    rounds carries each corner to its path's end and to the minimum of its cycle;
-    the root is the path's end, or the cycle's smallest corner. (Like
-    `grouping.path_labels`, but one direction and a known bound make it several
-    times faster here, and roots need no renumbering.)
-
-    Parameters
-    ----------
-    succ : (C,) int64 successor of each corner, itself where it has none (overwritten)
-    corners : (C,) int64 vertex of each corner
-
-    Returns
-    -------
-    (C,) int64 root corner of each corner's fan; roots are their own root.
-    """
-    num = len(corners)
-    first = succ.copy()
-    low = np.arange(num, dtype=np.int64)
-    step = np.empty_like(succ)
-    longest = int(np.bincount(corners).max()) if num else 0
-    for _ in range(max(longest - 1, 0).bit_length()):
-        np.take(low, succ, out=step)
-        np.minimum(low, step, out=low)
-        np.take(succ, succ, out=step)
-        succ, step = step, succ
-    at_end = np.take(first, succ) == succ  # the walk stopped at a path's end
-    return np.where(at_end, succ, low)
 
 
 def part_meshes(model: Model, parts: Parts, crease_angle: float = CREASE_ANGLE) -> PartMeshes:

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from modellib import Model, grouping
 from modellib.errors import ExportError
 from modellib.export import assign_parts, split_parts
-from modellib.export.parts import _fan_roots, part_meshes, root_name
+from modellib.export.parts import part_meshes, root_name
 from modellib.topology import face_area_vectors, face_normals
 
 
@@ -228,8 +228,8 @@ def test_bad_crease_angle(angle):
 
 @given(data=st.data(), n=st.integers(1, 40))
 @settings(max_examples=40, deadline=None)
-def test_fan_roots_partition_paths_and_cycles(data, n):
-    # random disjoint paths and cycles over n corners, all at one vertex
+def test_path_roots_partitions_links_into_paths_and_cycles(data, n):
+    # the crease split roots its fans with grouping.path_roots on arbitrary links
     perm = data.draw(st.permutations(range(n)))
     cuts = sorted(set(data.draw(st.lists(st.integers(1, n - 1), max_size=n)))) if n > 1 else []
     closed = data.draw(st.lists(st.booleans(), min_size=len(cuts) + 1, max_size=len(cuts) + 1))
@@ -241,11 +241,9 @@ def test_fan_roots_partition_paths_and_cycles(data, n):
             a.append(piece[-1])
             b.append(piece[0])
     a, b = np.array(a, dtype=np.int64), np.array(b, dtype=np.int64)
-    succ = np.arange(n, dtype=np.int64)
-    succ[a] = b
-    roots = _fan_roots(succ, np.zeros(n, dtype=np.int64))
+    roots = grouping.path_roots(n, a, b, n)
     reference = grouping.connected_labels(n, a, b)
-    # same partition: equal roots exactly when in the same component
+    # the same partition: equal roots exactly when in the same component
     assert np.array_equal(
         roots[:, None] == roots[None, :], reference[:, None] == reference[None, :]
     )
