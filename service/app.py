@@ -1,8 +1,9 @@
 """The FastAPI application factory: routers, middleware, error handlers, static mount.
 
 `create_app` snapshots the recipe registry (one typed build route per recipe),
-makes the `ModelService` (cache and worker pool) and mounts the viewer from
-``static/`` at ``/`` after the ``/api`` and ``/healthz`` routes.
+makes the `ModelService` (cache and worker pool), puts the cache-hit fast path
+in front of the routes and mounts the viewer from ``static/`` at ``/`` after
+the ``/api`` and ``/healthz`` routes.
 """
 
 from collections.abc import AsyncIterator
@@ -18,6 +19,7 @@ from modellib import recipes
 from .builds import ModelService
 from .config import Settings, get_settings
 from .errors import add_handlers
+from .fastpath import CacheHitMiddleware
 from .limits import RequestLimitsMiddleware
 from .routes import health, models
 from .routes.recipes import recipe_router
@@ -51,10 +53,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     )
     app.state.settings = settings
     app.state.service = service
+    served = [recipes.get(name) for name in recipes.names()]
     app.include_router(health.router)
-    app.include_router(recipe_router([recipes.get(name) for name in recipes.names()]))
+    app.include_router(recipe_router(served))
     app.include_router(models.router)
     add_handlers(app)
+    # the last added runs first: CORS, then limits, then cache hits, then the routes
+    app.add_middleware(CacheHitMiddleware, service=service, recipes=served)
     app.add_middleware(RequestLimitsMiddleware, max_bytes=settings.max_body_bytes)
     if settings.cors_origins:
         app.add_middleware(

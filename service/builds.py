@@ -126,6 +126,9 @@ def extension(fmt: export.Format) -> str:
     return fmt.extension.lstrip(".")
 
 
+BY_EXTENSION = {extension(fmt): fmt for fmt in export.FORMATS.values()}
+
+
 class BytesResponse(Response):
     """A response over ready-made raw headers: no per-request header encoding."""
 
