@@ -116,29 +116,34 @@ def extrude_faces(
 
     copied = rc[copy]
     _, first, inverse = np.unique(root[copy], return_index=True, return_inverse=True)
-    new_corners = corners.copy()
+    num_sides = len(boundary)
+    out_corners = np.empty(len(corners) + 4 * num_sides, dtype=np.int64)
+    new_corners = out_corners[: len(corners)]
+    new_corners[:] = corners
     new_corners[copied] = num_vertices + inverse
     moved = np.zeros(num_vertices, dtype=bool)
     moved[v_rc[~copy]] = True
     new_vertices = np.concatenate([vertices, vertices[corners[copied[first]]] + d])
-    new_vertices[:num_vertices][moved] += d
+    np.add(vertices, d, out=new_vertices[:num_vertices], where=moved[:, None])
 
-    a = corners[boundary]
-    b = corners[nxt[boundary]]
-    sides = np.stack([a, b, new_corners[nxt[boundary]], new_corners[boundary]], axis=1)
-    num_sides = len(boundary)
+    after = nxt[boundary]
+    sides = out_corners[len(corners) :].reshape(num_sides, 4)
+    sides[:, 0] = corners[boundary]
+    sides[:, 1] = corners[after]
+    sides[:, 2] = new_corners[after]
+    sides[:, 3] = new_corners[boundary]
     out_offsets = np.concatenate(
         [offsets, offsets[-1] + 4 * np.arange(1, num_sides + 1, dtype=np.int64)]
     )
     return ExtrudeResult(
         vertices=new_vertices,
-        corners=np.concatenate([new_corners, sides.ravel()]),
+        corners=out_corners,
         offsets=out_offsets,
         parents=np.concatenate([np.arange(num_faces, dtype=np.int64), face[boundary]]),
         caps=np.flatnonzero(in_region),
         sides=np.arange(num_faces, num_faces + num_sides, dtype=np.int64),
         translated_components=_closed_pieces(
-            num_faces, in_region, face[rc], twin_face, interior, copy
+            in_region, np.diff(offsets), twin_face, interior & (rc < t), face[rc[copy]]
         ),
     )
 
@@ -206,36 +211,36 @@ def _check_orientation(
 
 
 def _closed_pieces(
-    num_faces: int,
     in_region: np.ndarray,
-    face_rc: np.ndarray,
+    sizes: np.ndarray,
     twin_face: np.ndarray,
-    interior: np.ndarray,
-    copy: np.ndarray,
+    links: np.ndarray,
+    touched: np.ndarray,
 ) -> int:
     """Number of edge-connected region pieces without a boundary half-edge.
 
-    Per region corner (K,): ``face_rc`` its face (ascending), ``twin_face`` the face
-    across its edge, ``interior`` whether that face is in the region, ``copy``
-    whether the corner got a new vertex. A piece without boundary is a whole
-    closed component, so none of its corners is copied: when every region face
-    has a copied corner there is no such piece and no graph search is needed.
+    ``sizes`` (F,) are the face sizes; per region corner (K,, ascending),
+    ``twin_face`` is the face across its edge and ``links`` marks one half-edge
+    of each region-interior edge; ``touched`` lists the faces of the copied
+    corners. A piece without boundary is a whole closed component, so none of its
+    corners is copied: when every region face has a copied corner there is no
+    such piece and no graph search is needed.
     """
     from scipy.sparse import csr_array
     from scipy.sparse.csgraph import connected_components
 
-    touched = np.zeros(num_faces, dtype=bool)
-    touched[face_rc[copy]] = True
-    if not np.any(in_region & ~touched):
+    deep = in_region.copy()
+    deep[touched] = False
+    if not deep.any():
         return 0
     region_faces = np.flatnonzero(in_region)
     num = len(region_faces)
-    local = np.empty(num_faces, dtype=np.int64)
+    local = np.empty(len(in_region), dtype=np.int64)
     local[region_faces] = np.arange(num, dtype=np.int64)
-    rows = local[face_rc[interior]]  # ascending
+    rows = np.repeat(np.arange(num, dtype=np.int64), sizes[region_faces])[links]
     indptr = sizes_to_offsets(np.bincount(rows, minlength=num))
-    graph = csr_array((np.ones(len(rows)), local[twin_face[interior]], indptr), shape=(num, num))
+    graph = csr_array((np.ones(len(rows)), local[twin_face[links]], indptr), shape=(num, num))
     num_pieces, piece = connected_components(graph, directed=False)
-    has_copy = np.zeros(num_pieces, dtype=bool)
-    has_copy[piece[touched[region_faces]]] = True
-    return int(num_pieces - np.count_nonzero(has_copy))
+    bounded = np.zeros(num_pieces, dtype=bool)
+    bounded[piece[local[touched]]] = True
+    return int(num_pieces - np.count_nonzero(bounded))
