@@ -5,7 +5,9 @@ own process; wrk, in another, measures throughput and p50/p99 latency of cache
 hits on the default model's GLB at 1 and 64 connections, both as the viewer's
 ``POST /api/recipes/<name>/model`` and as the content-addressed ``GET
 /api/models/<key>.glb``. The peer is nginx (one worker, like the service)
-serving the same GLB bytes as a static file, in the same run. Also: cold-miss
+serving the same GLB bytes as a static file, in the same run; each figure is
+the median of interleaved rounds (nginx, GET, POST), so load from elsewhere on
+the machine falls on all of them alike. Also: cold-miss
 latency, peak RSS after 100 distinct default-size builds, and hit throughput
 while builds run in a thread pool versus a process pool.
 """
@@ -146,6 +148,13 @@ def wrk(url: str, connections: int, seconds: float, post: bool = False) -> dict[
     return {"rps": rps, "p50": latency[50], "p99": latency[99]}
 
 
+def _median(runs: list[dict[str, float]]) -> dict:
+    """Per-figure medians over wrk runs, with the throughput's spread."""
+    middle = {k: sorted(r[k] for r in runs)[len(runs) // 2] for k in runs[0]}
+    rates = sorted(r["rps"] for r in runs)
+    return {**middle, "spread": f"{rates[0]:.0f}–{rates[-1]:.0f} req/s" if len(runs) > 1 else ""}
+
+
 def _varied_bodies(recipe: recipes.Recipe, count: int) -> list[dict]:
     """``count`` distinct parameter sets that nudge one length, so sizes stay the default's."""
     props = recipe.Params.model_json_schema()["properties"]
@@ -208,7 +217,7 @@ def _hits_during_builds(
 def run(quick: bool = False) -> list[dict]:
     name = "human" if "human" in recipes.names() else recipes.names()[0]
     recipe = recipes.get(name)
-    seconds = 3 if quick else 10
+    seconds, rounds = (3, 1) if quick else (5, 3)
     rows: list[dict] = []
     with service(cache_bytes=CACHE_BYTES) as (base, pid):
         post_url = f"{base}/api/recipes/{name}/model"
@@ -219,21 +228,27 @@ def run(quick: bool = False) -> list[dict]:
         label = f"default {name} GLB ({len(body) / 1e3:.0f} kB)"
         with nginx(body) as static_url:
             for connections in (1, 64):
-                peer = wrk(static_url, connections, seconds)
-                for method, url, post in (("GET", get_url, False), ("POST", post_url, True)):
-                    hit = wrk(url, connections, seconds, post=post)
+                runs: dict[str, list[dict[str, float]]] = {"nginx": [], "GET": [], "POST": []}
+                for _ in range(rounds):  # interleaved, so load from elsewhere hits all alike
+                    runs["nginx"].append(wrk(static_url, connections, seconds))
+                    runs["GET"].append(wrk(get_url, connections, seconds))
+                    runs["POST"].append(wrk(post_url, connections, seconds, post=True))
+                peer = _median(runs["nginx"])
+                peer_name = f"nginx static, {connections} conn"
+                for method in ("GET", "POST"):
+                    hit = _median(runs[method])
                     what = f"hit {method} {label}, {connections} conn"
-                    peer_name = f"nginx static, {connections} conn"
-                    share = HIT_SHARE_TARGET * peer["rps"]
+                    loaded = connections == 64
                     rows += [
                         row(
                             f"{what}: throughput",
                             hit["rps"],
                             "req/s",
+                            spread=hit["spread"],
                             peer=peer_name,
                             peer_figure=peer["rps"],
-                            target=">= 50% of nginx" if connections == 64 else "",
-                            met=hit["rps"] >= share if connections == 64 else None,
+                            target=">= 50% of nginx" if loaded else "",
+                            met=hit["rps"] >= HIT_SHARE_TARGET * peer["rps"] if loaded else None,
                         ),
                         row(
                             f"{what}: p50",
@@ -248,8 +263,8 @@ def run(quick: bool = False) -> list[dict]:
                             "ms",
                             peer=peer_name,
                             peer_figure=peer["p99"],
-                            target=f"< {P99_TARGET_MS:.0f} ms" if connections == 64 else "",
-                            met=hit["p99"] < P99_TARGET_MS if connections == 64 else None,
+                            target=f"< {P99_TARGET_MS:.0f} ms" if loaded else "",
+                            met=hit["p99"] < P99_TARGET_MS if loaded else None,
                         ),
                     ]
 
@@ -308,5 +323,5 @@ if __name__ == "__main__":
     import argparse
 
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--quick", action="store_true", help="3 s wrk runs instead of 10 s")
+    parser.add_argument("--quick", action="store_true", help="one 3 s round instead of three 5 s")
     print_rows(run(parser.parse_args().quick))

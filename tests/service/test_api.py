@@ -36,14 +36,26 @@ def changed_value(schema: dict) -> int | float:
     default, lo, hi = schema["default"], schema["minimum"], schema["maximum"]
     target = hi if hi - default >= default - lo else lo
     value = (default + target) / 2
-    return round(value) if schema["type"] == "integer" and round(value) != default else value
+    return round(value) if schema["type"] == "integer" else value
 
 
-def first_numeric_field(name: str) -> tuple[str, dict]:
-    props = recipes.get(name).Params.model_json_schema()["properties"]
-    numeric = [(k, v) for k, v in props.items() if v.get("type") in ("number", "integer")]
-    assert numeric, f"{name} has no numeric parameter"
-    return max(numeric, key=lambda kv: kv[1]["maximum"] - kv[1]["minimum"])
+def changed_params(name: str, face_budget: int) -> dict:
+    """One parameter moved off its default, lengths first, within checks and budget."""
+    recipe = recipes.get(name)
+    props = recipe.Params.model_json_schema()["properties"]
+    numeric = sorted(
+        (k for k, v in props.items() if v.get("type") in ("number", "integer")),
+        key=lambda k: (props[k]["type"] != "number", props[k].get("unit") != "m"),
+    )
+    for field in numeric:
+        change = {field: changed_value(props[field])}
+        try:
+            params = recipe.params(change)
+        except ValueError:  # a cross-field check
+            continue
+        if recipe.estimate_faces is None or recipe.estimate_faces(params) <= face_budget:
+            return change
+    raise AssertionError(f"{name}: no single parameter can move off its default")
 
 
 async def test_healthz(client: httpx.AsyncClient):
@@ -108,14 +120,13 @@ async def test_default_build_is_a_glb_trimesh_loads_registry(client: httpx.Async
 
 @pytest.mark.parametrize("name", REGISTRY)
 async def test_same_params_same_etag_changed_params_differ_registry(
-    client: httpx.AsyncClient, name: str
+    client: httpx.AsyncClient, settings, name: str
 ):
-    field, prop = first_numeric_field(name)
     defaults = recipes.get(name).Params().model_dump(mode="json")
     url = f"/api/recipes/{name}/model"
     empty = await client.post(url, json={})
     explicit = await client.post(url, json=defaults)
-    changed = await client.post(url, json={field: changed_value(prop)})
+    changed = await client.post(url, json=changed_params(name, settings.face_budget))
     assert empty.status_code == explicit.status_code == changed.status_code == 200
     assert explicit.headers["etag"] == empty.headers["etag"]
     assert explicit.headers["x-cache"] == "hit" and explicit.content == empty.content
