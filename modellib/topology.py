@@ -154,16 +154,17 @@ class Topology:
         # half-edge c: v -> w; its twin w -> v ends at v, so corner next(t) sits at v.
         # Each corner has at most one such successor and (twin being an involution)
         # is the successor of at most one, so the fans are paths and cycles.
-        after = self.next_corner[t]  # meaningless where t == -1, masked below
-        if corner_mask is None:
-            succ = np.where(t >= 0, after, nodes)
-        else:
+        a = np.flatnonzero(t >= 0)
+        b = self.next_corner[t[a]]
+        if corner_mask is not None:
+            keep = corner_mask[b]
+            a = a[keep]
             local = np.empty(num, dtype=np.int64)
             local[idx] = np.arange(len(idx), dtype=np.int64)
-            succ = np.where((t >= 0) & corner_mask[after], local[after], nodes[: len(idx)])
+            b = local[b[keep]]
         # a fan holds at most as many corners as its vertex has
         longest = int(np.bincount(self.corners[idx]).max()) if len(idx) else 0
-        return idx[grouping.path_roots(succ, longest)]
+        return idx[grouping.path_roots(len(idx), a, b, longest)]
 
     def corner_fans(self, corner_mask: np.ndarray | None = None) -> np.ndarray:
         """Group the corners around each vertex into fans (see `fan_roots`).
