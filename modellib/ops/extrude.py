@@ -112,7 +112,8 @@ def extrude_faces(
     # a vertex also touched by a non-region face (a bowtie) must not move in place
     shared = np.zeros(num_vertices, dtype=bool)
     shared[corners[~region_corner]] = True
-    copy = boundary_fan[root] | shared[v_rc]
+    open_fan = boundary_fan[root]
+    copy = open_fan | shared[v_rc]
 
     copied = rc[copy]
     _, first, inverse = np.unique(root[copy], return_index=True, return_inverse=True)
@@ -143,7 +144,7 @@ def extrude_faces(
         caps=np.flatnonzero(in_region),
         sides=np.arange(num_faces, num_faces + num_sides, dtype=np.int64),
         translated_components=_closed_pieces(
-            in_region, np.diff(offsets), twin_face, interior & (rc < t), face[rc[copy]]
+            in_region, np.diff(offsets), twin_face, interior & (rc < t), face[rc[open_fan]]
         ),
     )
 
@@ -221,10 +222,10 @@ def _closed_pieces(
 
     ``sizes`` (F,) are the face sizes; per region corner (K,, ascending),
     ``twin_face`` is the face across its edge and ``links`` marks one half-edge
-    of each region-interior edge; ``touched`` lists the faces of the copied
-    corners. A piece without boundary is a whole closed component, so none of its
-    corners is copied: when every region face has a copied corner there is no
-    such piece and no graph search is needed.
+    of each region-interior edge; ``touched`` lists the faces with a corner on an
+    open fan. A piece has a boundary exactly when it has an open fan, so when
+    every region face is touched there is no piece without boundary and no
+    graph search is needed.
     """
     from scipy.sparse import csr_array
     from scipy.sparse.csgraph import connected_components

@@ -257,6 +257,31 @@ def test_whole_closed_component_is_translated_with_a_warning():
         assert m.extrude(m.select(x=(0, 0)), (-1, 0, 0)).translated_components == 0
 
 
+def test_bowtie_vertex_the_translated_component_detaches():
+    a = Model.box(center=(0.5, 0.5, 0.5))
+    b = Model.box(center=(1.5, 1.5, 1.5))
+    shared_a, shared_b = vertex_at(a, (1, 1, 1)), vertex_at(b, (1, 1, 1))
+    keep = np.arange(8) != shared_b
+    index_b = np.full(8, -1)
+    index_b[keep] = 8 + np.arange(7)
+    index_b[shared_b] = shared_a
+    vertices = np.concatenate([a.vertices, b.vertices[keep]])
+    faces = face_lists(a.corners, a.offsets) + [
+        tuple(index_b[list(f)]) for f in face_lists(b.corners, b.offsets)
+    ]
+    m = Model.from_arrays(vertices, faces)
+    assert not m.is_manifold()  # the two cubes meet at one vertex
+    region = np.arange(12) < 6
+    out = extrude_faces(m.vertices, m.corners, m.offsets, region, (-1, 0, 0))
+    assert out.translated_components == 1
+    assert len(out.offsets) - 1 == 12 and len(out.vertices) == 15 + 1
+    check_mesh(out.vertices, out.corners, out.offsets, chi=4, closed=True)
+    np.testing.assert_array_equal(out.vertices[out.corners[24:]], m.vertices[m.corners[24:]])
+    np.testing.assert_array_equal(
+        out.vertices[out.corners[:24]], m.vertices[m.corners[:24]] + (-1, 0, 0)
+    )
+
+
 def test_open_grid_all_and_center():
     m = open_grid(3)
     boundary = {frozenset(e) for e in m.topology.edges[m.topology.boundary_edges].tolist()}
