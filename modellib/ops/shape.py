@@ -84,6 +84,7 @@ def shape_to_curve(
     side: object = None,
     samples: int = 512,
     tol: float = 1e-9,
+    centre: float | None = None,
 ) -> ShapeResult:
     """Displace the region's vertices onto the surface swept by ``curve`` along ``projection``.
 
@@ -126,6 +127,10 @@ def shape_to_curve(
     tol : float in (0, 1), relative to the extent ``L`` of the curve and region in
         the plane; ε = tol·L is the height tolerance (curve ends included) and
         crossings are refined to well within ε.
+    centre : float or None
+        The ê1 coordinate c of the centre line (used by "proportional", "facing" and
+        the automatic side); None takes the middle of the region's extent. Passing
+        the same c to the calls for both sides of a region scales both about one line.
 
     Returns
     -------
@@ -186,7 +191,10 @@ def shape_to_curve(
         max(h.max(), ch.max()) - min(h.min(), ch.min()),
     )
     eps = tol * extent
-    centre = 0.5 * (s.min() + s.max())
+    if centre is None:
+        centre = 0.5 * (s.min() + s.max())
+    elif not (isinstance(centre, (int, float, np.floating)) and math.isfinite(centre)):
+        raise ValueError(f"centre: expected a finite number or None, got {centre!r}")
     sigma = _side(side, e1, cs, centre, extent)
 
     s_ext = s.max() if sigma > 0 else s.min()
