@@ -1,0 +1,366 @@
+"""The human and egg-human recipes and the limb procedures they share (paper
+Algorithms 1–4, Experiments 1, 3, 5; spec §5.1–5.5).
+
+The generic registry tests (closed solid, named parts, schema, drawn parameters)
+live in test_recipes.py; these are the checks particular to the figures.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from pydantic import ValidationError
+from scipy.spatial import cKDTree
+
+from modellib import Model, recipes
+from modellib.errors import EmptySelectionError, ParameterError, ThresholdNotReachedError
+from modellib.recipes.parts import create_leg, foot_model, profile, select_at_least
+from modellib.recipes.torso import create_torso, torso_grid
+
+FAST = settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+SIDES = ("left", "right")
+
+
+def human(**overrides) -> Model:
+    return recipes.build("human", **overrides)
+
+
+def mirror_error(model: Model) -> float:
+    """Largest distance from a vertex reflected in x to the nearest vertex."""
+    v = model.vertices
+    distance, _ = cKDTree(v).query(v * (-1.0, 1.0, 1.0))
+    return float(distance.max())
+
+
+def assert_one_closed_solid(model: Model) -> None:
+    assert model.is_closed() and model.is_manifold() and model.is_consistently_oriented()
+    assert model.num_components() == 1
+    assert model.euler_characteristic() == 2
+    assert model.signed_volume() > 0
+
+
+def human_hierarchy(num_toes: int) -> dict:
+    def leg(side: str) -> dict:
+        toes = {f"{side}_toe_{i}": {} for i in range(1, num_toes + 1)}
+        return {f"{side}_shin": {f"{side}_foot": toes}}
+
+    arms = {f"{s}_arm": {f"{s}_forearm": {f"{s}_hand": {}}} for s in SIDES}
+    legs = {f"{s}_leg": leg(s) for s in SIDES}
+    return {"torso": {"neck": {"head": {}}, **arms, **legs}}
+
+
+def assert_nested(model: Model) -> None:
+    for name, sel in model.selections.items():
+        mask = sel.face_mask()
+        assert mask.any(), name
+        parent = model.named_parent(sel)
+        if parent is not None:
+            assert not np.any(mask & ~parent.face_mask()), f"{name} ⊄ {parent.name}"
+
+
+# ---- the human -------------------------------------------------------------------------
+
+
+human_params = st.fixed_dictionaries(
+    {
+        "height": st.floats(1.0, 2.3),
+        "heads_tall": st.floats(6.0, 9.0),
+        "leg_ratio": st.floats(0.45, 0.55),
+        "num_toes": st.integers(1, 6),
+        "toe_threshold": st.integers(1, 8),
+        "torso_cells": st.integers(2, 10),
+        "smooth_levels": st.integers(0, 2),
+        "smoothness": st.floats(0.0, 1.0),
+        "belly": st.floats(-0.1, 0.4),
+        "buttocks": st.floats(0.0, 0.4),
+    }
+)
+
+
+def test_default_human_has_the_named_tree_and_is_one_solid():
+    model = human()
+    assert model.hierarchy() == human_hierarchy(5)
+    assert_one_closed_solid(model)
+    assert_nested(model)
+    lo, hi = model.vertices.min(axis=0), model.vertices.max(axis=0)
+    assert lo[1] == 0.0 and lo[0] == pytest.approx(-hi[0], abs=1e-12)
+
+
+@FAST
+@given(values=human_params)
+def test_drawn_humans_are_symmetric_solids_of_the_asked_height(values):
+    model = human(**values)
+    assert_one_closed_solid(model)
+    assert_nested(model)
+    assert model.hierarchy() == human_hierarchy(values["num_toes"])
+    assert mirror_error(model) < 1e-9
+    lo, hi = model.vertices.min(axis=0), model.vertices.max(axis=0)
+    assert abs(hi[1] - lo[1] - values["height"]) <= 0.02 * values["height"]
+    assert model.num_faces <= recipes.get("human").estimate_faces(
+        recipes.get("human").params(values)
+    )
+
+
+@settings(max_examples=6, deadline=None)
+@given(
+    num_toes=st.integers(1, 8),
+    threshold=st.integers(1, 24),
+    cells=st.integers(2, 12),
+)
+def test_every_toe_grows_from_at_least_threshold_faces(num_toes, threshold, cells):
+    model = human(num_toes=num_toes, toe_threshold=threshold, torso_cells=cells, smooth_levels=0)
+    caps = []
+    for side in SIDES:
+        for i in range(1, num_toes + 1):
+            toe = model.selection(f"{side}_toe_{i}")
+            # the extruded toe: its caps face +z, its side quads are parallel to z
+            normals = model.face_normals()[toe.face_indices()]
+            assert np.all((normals[:, 2] > 0.7) | (np.abs(normals[:, 2]) < 1e-9))
+            caps.append(np.count_nonzero(normals[:, 2] > 0.7))
+    assert min(caps) >= threshold
+    toe_masks = np.array(
+        [model.selection(f"left_toe_{i}").face_mask() for i in range(1, num_toes + 1)]
+    )
+    assert not np.any(toe_masks.sum(axis=0) > 1), "toes overlap"
+
+
+def test_toes_point_forward_and_are_numbered_from_the_big_toe():
+    model = human(smooth_levels=0)
+    p = recipes.get("human").params()
+    toe_length = p.toe_length * p.height / p.heads_tall
+    for side, medial in (("left", -1), ("right", 1)):
+        foot_tip = model.selection(f"{side}_foot").bounding_box()[1][2]
+        boxes = [model.selection(f"{side}_toe_{i}").bounding_box() for i in range(1, 6)]
+        centres = [(lo[0] + hi[0]) / 2 for lo, hi in boxes]
+        assert np.all(np.diff(centres) * medial < 0), "toe 1 is the medial one"
+        for lo, hi in boxes:
+            assert hi[2] - lo[2] >= toe_length * (1 - 1e-9)
+            assert foot_tip - hi[2] < 0.2 * toe_length  # the tips follow the foot's front
+
+
+@pytest.mark.parametrize("knob", ["torso_cells", "smooth_levels"])
+def test_more_detail_means_more_faces(knob):
+    values = {"torso_cells": [2, 4, 6, 9, 14], "smooth_levels": [0, 1, 2, 3]}[knob]
+    faces = [human(**{knob: v}).num_faces for v in values]
+    assert all(a < b for a, b in itertools.pairwise(faces)), faces
+
+
+def test_detail_range_spans_1k_to_200k_faces():
+    assert human(torso_cells=2, smooth_levels=0).num_faces < 1500
+    high = recipes.get("human").params(torso_cells=48, smooth_levels=4)
+    assert recipes.get("human").estimate_faces(high) > 200_000
+
+
+def extent_at(model: Model, axis: int, y: float, band: float, sign: float) -> float:
+    """Outermost coordinate along ``axis`` on side ``sign`` of the torso near height y."""
+    v = model.vertices
+    ids = model.selection("torso").vertex_indices()
+    near = ids[np.abs(v[ids, 1] - y) < band]
+    limbs = np.zeros(model.num_vertices, dtype=bool)
+    for part in ("left_arm", "right_arm", "left_leg", "right_leg", "neck"):
+        limbs[model.selection(part).vertex_indices()] = True
+    near = near[~limbs[near]]
+    return float(np.max(sign * v[near, axis]))
+
+
+def test_figure_5_knobs_move_the_torso_outline():
+    p = recipes.get("human").params()
+    h = p.height / p.heads_tall
+    waist, hips = p.height * p.leg_ratio + 1.0 * h, p.height * p.leg_ratio + 0.3 * h
+    base = human(smooth_levels=0)
+    belly = human(smooth_levels=0, belly=0.3)
+    assert extent_at(belly, 2, waist, 0.3 * h, 1) > extent_at(base, 2, waist, 0.3 * h, 1) + 0.02
+    seat = human(smooth_levels=0, buttocks=0.35)
+    assert extent_at(seat, 2, hips, 0.3 * h, -1) > extent_at(base, 2, hips, 0.3 * h, -1) + 0.02
+    slim = human(smooth_levels=0, waist=0.55)
+    assert extent_at(slim, 0, waist, 0.3 * h, 1) < extent_at(base, 0, waist, 0.3 * h, 1) - 0.01
+    wide = human(smooth_levels=0, hips=1.0)
+    assert extent_at(wide, 0, hips, 0.3 * h, 1) > extent_at(base, 0, hips, 0.3 * h, 1) + 0.005
+    # the default figure has a waist: narrower there than at the chest and the hips
+    chest = p.height * p.leg_ratio + 2.2 * h
+    assert extent_at(base, 0, waist, 0.3 * h, 1) < extent_at(base, 0, hips, 0.3 * h, 1)
+    assert extent_at(base, 0, waist, 0.3 * h, 1) < extent_at(base, 0, chest, 0.3 * h, 1)
+
+
+def test_parts_sit_where_a_human_has_them():
+    model = human(smooth_levels=0)
+    p = recipes.get("human").params()
+    h = p.height / p.heads_tall
+    head_lo, head_hi = model.selection("head").bounding_box()
+    assert head_hi[1] == pytest.approx(p.height)
+    # one head tall, plus the drop of the sloping shoulders under the neck's rim
+    assert h <= head_hi[1] - head_lo[1] <= h + p.shoulder_slope * h / 4 + 1e-9
+    for side, sign in (("left", 1), ("right", -1)):
+        arm_lo, arm_hi = model.selection(f"{side}_arm").bounding_box()
+        assert sign * (arm_hi[0] if sign > 0 else arm_lo[0]) > 3.0 * h, "T-pose arms"
+        assert arm_hi[1] - arm_lo[1] < 0.6 * h
+        leg_lo, leg_hi = model.selection(f"{side}_leg").bounding_box()
+        assert leg_lo[1] == 0.0 and leg_hi[1] == pytest.approx(p.height * p.leg_ratio)
+        assert sign * (leg_lo[0] + leg_hi[0]) > 0
+        foot_lo, foot_hi = model.selection(f"{side}_foot").bounding_box()
+        # heel to toe tips; the toe slabs stop a gap short of the foot's rounded corner
+        assert foot_hi[2] - foot_lo[2] == pytest.approx(p.foot_length * h, rel=0.01)
+        assert foot_hi[2] - foot_lo[2] <= p.foot_length * h + 1e-12
+
+
+@pytest.mark.parametrize(
+    ("values", "field"),
+    [
+        ({"heads_tall": 6.0, "leg_ratio": 0.6, "neck_length": 0.7}, "leg_ratio"),
+        ({"foot_length": 0.7, "toe_length": 0.4, "torso_width": 2.5}, "foot_length"),
+        ({"num_toes": 0}, "num_toes"),
+        ({"torso_cells": 49}, "torso_cells"),
+        ({"smooth_levels": 1.5}, "smooth_levels"),
+        ({"height": float("nan")}, "height"),
+    ],
+)
+def test_invalid_parameters_raise_errors_naming_the_field(values, field):
+    with pytest.raises(ValidationError) as err:
+        recipes.get("human").params(values)
+    assert field in str(err.value)
+
+
+# ---- the egg-shaped human ---------------------------------------------------------------
+
+
+def test_egg_human_has_limbs_but_no_head_and_no_torso_shaping():
+    model = recipes.build("egg_human")
+    assert_one_closed_solid(model)
+    assert_nested(model)
+    tree = model.hierarchy()
+    assert set(tree) == {"egg"}
+    assert set(tree["egg"]) == {"left_arm", "right_arm", "left_leg", "right_leg"}
+    assert "head" not in model.selections and "neck" not in model.selections
+    assert mirror_error(model) < 1e-9
+    p = recipes.get("egg_human").params()
+    limbs = np.zeros(model.num_faces, dtype=bool)
+    for part in tree["egg"]:
+        limbs |= model.selection(part).face_mask()
+    core = model.vertices[np.unique(model.corners[np.repeat(~limbs, model.face_sizes)])]
+    lo, hi = core.min(axis=0), core.max(axis=0)
+    # the egg keeps its size: no torso curves narrow it (smoothing shrinks it a little)
+    assert hi[1] - lo[1] == pytest.approx(p.egg_height, rel=0.05)
+    assert hi[0] - lo[0] == pytest.approx(p.egg_width, rel=0.05)
+
+
+@settings(max_examples=5, deadline=None)
+@given(
+    taper=st.floats(0.0, 0.5),
+    levels=st.integers(8, 10),
+    num_toes=st.integers(1, 5),
+    smooth_levels=st.integers(0, 1),
+)
+def test_drawn_egg_humans_are_symmetric_solids(taper, levels, num_toes, smooth_levels):
+    model = recipes.build(
+        "egg_human", taper=taper, levels=levels, num_toes=num_toes, smooth_levels=smooth_levels
+    )
+    assert_one_closed_solid(model)
+    assert_nested(model)
+    assert mirror_error(model) < 1e-9
+
+
+# ---- the torso (Algorithm 2) --------------------------------------------------------------
+
+
+@settings(max_examples=10, deadline=None)
+@given(cells=st.integers(1, 12), width=st.floats(0.2, 0.6), depth=st.floats(0.1, 0.5))
+def test_torso_by_extrusion_equals_the_grid_block(cells, width, depth):
+    model, torso, grid = create_torso(width, 0.6, depth, cells, bottom=0.9)
+    assert torso.num_faces == model.num_faces == grid.num_faces
+    assert model.num_vertices == grid.num_faces + 2
+    assert_one_closed_solid(model)
+    assert np.all(model.face_sizes == 4)
+    block = Model.block(
+        np.linspace(-width / 2, width / 2, grid.nx + 1),
+        np.linspace(0.9, 1.5, grid.ny + 1),
+        np.linspace(-depth / 2, depth / 2, grid.nz + 1),
+    )
+
+    def faces(m: Model) -> set:
+        v = np.round(m.vertices, 9)
+        return {tuple(sorted(map(tuple, v[f]))) for f in m.faces}
+
+    assert faces(model) == faces(block)
+    assert model.signed_volume() == pytest.approx(width * 0.6 * depth, rel=1e-12)
+    assert grid.nx % 2 == 0 and grid.nx >= 4 and grid.ny == cells
+
+
+def test_torso_grid_reads_the_seed_unit_as_cells_along_the_height():
+    grid = torso_grid(0.398, 0.611, 0.288, 6)  # Algorithm 1: createTorso(0.288, 0.398, 0.611, 6)
+    assert (grid.nx, grid.ny, grid.nz) == (4, 6, 3)
+
+
+# ---- the shared limb procedures -----------------------------------------------------------
+
+
+def leg_on_a_block(**overrides) -> tuple[Model, object]:
+    model = Model.block([-0.2, -0.1, 0.0, 0.1, 0.2], [0.5, 0.8], [-0.1, 0.0, 0.1])
+    base = model.select(name="base")
+    footprint = base.select(x=(0.25, 0.75), y=(0.0, 0.01))
+    values = dict(
+        name="leg_1", thigh=0.2, shin=0.2, ankle=0.05, foot_length=0.25,
+        num_toes=3, toe_threshold=2, toe_length=0.03,
+    )  # fmt: skip
+    values.update(overrides)
+    return model, create_leg(model, footprint, **values)
+
+
+def test_create_leg_grows_a_named_leg_from_any_footprint():
+    model, leg = leg_on_a_block()
+    assert leg.name == "leg_1"
+    assert model.hierarchy() == {
+        "base": {"leg_1": {"leg_1_shin": {"leg_1_foot": {f"leg_1_toe_{i}": {} for i in (1, 2, 3)}}}}
+    }
+    assert_one_closed_solid(model)
+    assert_nested(model)
+    lo, hi = leg.bounding_box()
+    assert lo[1] == pytest.approx(0.05) and hi[1] == pytest.approx(0.5)
+    foot_lo, foot_hi = model.selection("leg_1_foot").bounding_box()
+    assert foot_hi[2] - foot_lo[2] == pytest.approx(0.25)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "field"),
+    [
+        ({"thigh": 0.0}, "thigh"),
+        ({"foot_length": 0.05}, "foot_length"),
+        ({"num_toes": 0}, "num_toes"),
+    ],
+)
+def test_create_leg_rejects_bad_lengths_naming_them(overrides, field):
+    with pytest.raises(ParameterError, match=field):
+        leg_on_a_block(**overrides)
+
+
+def test_foot_model_raises_when_refinement_runs_out():
+    model = Model.box((0.1, 0.05, 0.2), cells=(1, 1, 2))
+    foot = model.select(name="foot")
+    with pytest.raises(ThresholdNotReachedError, match="toe_threshold"):
+        foot_model(model, foot, 5, 8, toe_length=0.02, prefix="f_", max_refinements=2)
+    model = Model.box((0.1, 0.05, 0.2), cells=(1, 1, 2))
+    toes = foot_model(model, model.select(name="foot"), 2, 3, toe_length=0.02, prefix="f_")
+    assert [t.name for t in toes] == ["f_toe_1", "f_toe_2"]
+    assert_one_closed_solid(model)
+
+
+def test_profile_puts_the_outermost_vertices_on_the_outline():
+    model = Model.box((0.2, 1.0, 0.2), cells=(2, 8, 2), center=(0, 0.5, 0))
+    limb = model.root
+    t = np.array([0.0, 0.5, 1.0])
+    half = np.array([0.05, 0.05, 0.05])  # a straight outline: the prism becomes 0.1 wide
+    profile(model, limb, (0, -1, 0), t, {0: (half, half), 2: (half, 2 * half)})
+    lo, hi = model.vertices.min(axis=0), model.vertices.max(axis=0)
+    np.testing.assert_allclose([lo[0], hi[0], lo[2], hi[2]], [-0.05, 0.05, -0.1, 0.05], atol=1e-9)
+    assert_one_closed_solid(model)
+
+
+def test_select_at_least_widens_a_thin_slab_until_it_holds_enough():
+    model = Model.box((1.0, 1.0, 1.0), cells=(8, 8, 8))
+    side = model.select(x=(0.99, 1.0))  # the +x side: 64 faces
+    assert select_at_least(side, 4, y=(0.0, 0.01)).num_faces >= 4
+    with pytest.raises(EmptySelectionError, match="min_faces"):
+        select_at_least(side, 1000, y=(0.0, 0.01))
