@@ -8,11 +8,14 @@ them. `CacheHitMiddleware` recognises the two hit-path requests, the
 content-addressed ``GET /api/models/<key>.<ext>`` and the viewer's ``POST
 /api/recipes/<name>/model`` with a ``Content-Length`` body, and answers them
 when the result is cached (or If-None-Match names it) with the same
-`Entry.response` the routes use. Everything else, misses and every error
-included, goes on to the typed routes unchanged, with the body it read replayed.
+`Entry.response` the routes use. A body's key is memoised on its raw bytes
+(validation and canonical JSON cost 36 µs of a 45 µs in-process POST hit on the
+human). Everything else, misses and every error included, goes on to the typed
+routes unchanged, with the body it read replayed.
 """
 
 import json
+from collections import OrderedDict
 from collections.abc import Sequence
 from urllib.parse import parse_qs
 
@@ -35,6 +38,8 @@ from .builds import (
 _MODELS = "/api/models/"
 _RECIPES = "/api/recipes/"
 _BUILD = "/model"
+_MEMO_ENTRIES = 1024  # (recipe, raw body) -> key; viewers resend identical bodies
+_MEMO_BODY_BYTES = 2048  # bodies larger than this are not memoised
 
 
 def _header(scope: Scope, name: bytes) -> bytes | None:
@@ -51,6 +56,7 @@ class CacheHitMiddleware:
         self.app = app
         self.service = service
         self.recipes = {recipe.name: recipe for recipe in recipes}
+        self._keys: OrderedDict[tuple[str, bytes], str] = OrderedDict()
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] == "http":
@@ -88,12 +94,9 @@ class CacheHitMiddleware:
         fmt = FORMATS.get(names[0]) if len(names) == 1 and not query else None
         if fmt is None:
             return None
-        try:
-            params = recipe.Params.model_validate(json.loads(body)) if body else recipe.Params()
-        except (ValueError, RecursionError):  # the route answers with the error
+        key = self._key(recipe, body)
+        if key is None:
             return None
-        canonical = canonical_params(params)
-        key = model_key(recipe, canonical)
         if_none_match = _header(scope, b"if-none-match")
         if if_none_match is not None:
             unchanged = not_modified(key, fmt, if_none_match.decode("latin-1"), CACHE_REVALIDATE)
@@ -101,6 +104,23 @@ class CacheHitMiddleware:
                 return unchanged
         entry = self.service.cached(key, fmt)
         return None if entry is None else entry.response(CACHE_REVALIDATE, hit=True)
+
+    def _key(self, recipe: Recipe, body: bytes) -> str | None:
+        """The key of a valid ``body`` (memoised on its bytes), None for an invalid one."""
+        memo = (recipe.name, body)
+        key = self._keys.get(memo)
+        if key is not None:
+            return key
+        try:
+            params = recipe.Params.model_validate(json.loads(body)) if body else recipe.Params()
+        except (ValueError, RecursionError):  # the route answers with the error
+            return None
+        key = model_key(recipe, canonical_params(params))
+        if len(body) <= _MEMO_BODY_BYTES:
+            self._keys[memo] = key
+            if len(self._keys) > _MEMO_ENTRIES:
+                self._keys.popitem(last=False)
+        return key
 
 
 async def _read_body(receive: Receive) -> bytes:
