@@ -5,7 +5,7 @@ Generation": bounding-box selection, manifold extrusion, curve shaping and √2
 subdivision, scripted through `Model`.
 """
 
-from . import curves, recipes
+from . import curves, export, recipes
 from .errors import ProcModelError
 from .model import Extrusion, Faces, Model
 from .recipes import build
@@ -22,5 +22,6 @@ __all__ = [
     "__version__",
     "build",
     "curves",
+    "export",
     "recipes",
 ]

@@ -33,3 +33,12 @@ def test_readme_recipe_example_builds_a_closed_stool():
         assert np.all(np.isfinite(stool.vertices))
     finally:
         recipes.unregister("stool")
+
+
+def test_readme_library_examples_run():
+    section = README.read_text().split("## The library and the command line", 1)[1]
+    section = section.split("\n## ", 1)[0]
+    blocks = re.findall(r"```python\n(.*?)```", section, re.S)
+    assert len(blocks) == 2
+    for block in blocks:
+        exec(compile(block, str(README), "exec"), {})
