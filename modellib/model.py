@@ -426,14 +426,11 @@ class Model:
         diagonal = self._diagonal[result.parents]
         diagonal[result.sides] = False
         self._swap(result, result.parents, diagonal)
-        cap_mask = np.zeros(self.num_faces, dtype=bool)
-        cap_mask[result.caps] = True
-        side_mask = np.zeros(self.num_faces, dtype=bool)
-        side_mask[result.sides] = True
+        # face index arrays select the label rows as well as masks do
         if label is not None:
-            self._new_selection(cap_mask | side_mask, label, sel)
-        caps = self._new_selection(cap_mask, None, sel, Extrusion)
-        caps.sides = self._new_selection(side_mask, None, sel)
+            self._new_selection(np.concatenate([result.caps, result.sides]), label, sel)
+        caps = self._new_selection(result.caps, None, sel, Extrusion)
+        caps.sides = self._new_selection(result.sides, None, sel)
         caps.translated_components = result.translated_components
         if result.translated_components:
             warnings.warn(
