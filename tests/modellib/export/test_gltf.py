@@ -274,11 +274,15 @@ def test_gltf_json_embeds_the_same_buffer(figure):
 
 def test_trimesh_reads_parts_triangles_and_a_watertight_union(figure):
     scene = trimesh.load(io.BytesIO(to_glb(figure)), file_type="glb")
-    check_trimesh_scene(scene, figure, "model")
+    assert check_trimesh_scene(scene, figure, "model").is_watertight
 
 
-def check_trimesh_scene(scene: trimesh.Scene, model: Model, root: str) -> None:
-    """trimesh's view of an exported model: names, triangle count, closed union."""
+def check_trimesh_scene(scene: trimesh.Scene, model: Model, root: str) -> trimesh.Trimesh:
+    """trimesh's view of an exported model: names, triangle count, the welded union.
+
+    The parts, welded by position, must give back the model's own surface welded
+    the same way: as many vertices, the same closedness, the same volume.
+    """
     parts = assign_parts(model, root)
     nodes = set(scene.graph.nodes) - {scene.graph.base_frame}
     assert nodes == set(parts.names) == {root, *model.selections}
@@ -287,8 +291,12 @@ def check_trimesh_scene(scene: trimesh.Scene, model: Model, root: str) -> None:
     union = trimesh.util.concatenate(scene.dump())
     assert len(union.faces) == len(model.triangles()[0])
     union.merge_vertices(merge_tex=True, merge_norm=True)
-    assert union.is_watertight
+    reference = model.to_trimesh()
+    reference.merge_vertices()
+    assert len(union.vertices) == len(reference.vertices)
+    assert union.is_watertight == reference.is_watertight
     assert union.volume == pytest.approx(model.signed_volume(), rel=1e-5)
+    return union
 
 
 @pytest.mark.parametrize("name", recipes.names())

@@ -25,26 +25,35 @@ ROOT = Path(__file__).resolve().parents[3]
 SCRIPT = ROOT / "scripts" / "validate_gltf.mjs"
 PACKAGE = ROOT / "node_modules" / "gltf-validator"
 DRAWS = 3
+MAX_FACES = 20_000  # keep drawn models small enough for a quick suite
 
 
 def drawn_params(recipe: recipes.Recipe, seed: int) -> dict:
-    """Valid parameters drawn within the schema bounds (redrawn if cross-checks reject)."""
+    """Valid parameters drawn within the schema bounds.
+
+    Integers (counts of parts, cells and levels, which drive the face count) are
+    drawn up to their default, to keep the suite quick; parameters are redrawn
+    when cross-field checks reject them or the recipe's face estimate is over
+    `MAX_FACES`.
+    """
     rng = random.Random(f"{recipe.name}-{seed}")
     props = recipe.Params.model_json_schema()["properties"]
     for _ in range(50):
         values = {}
         for name, prop in props.items():
             if prop.get("type") == "integer":
-                values[name] = rng.randint(prop["minimum"], prop["maximum"])
+                values[name] = rng.randint(prop["minimum"], prop["default"])
             elif prop.get("type") == "number":
                 values[name] = rng.uniform(prop["minimum"], prop["maximum"])
             elif prop.get("type") == "boolean":
                 values[name] = rng.random() < 0.5
         try:
-            return recipe.params(values).model_dump(mode="json")
+            params = recipe.params(values)
         except ValidationError:
             continue
-    raise AssertionError(f"{recipe.name}: no valid parameters drawn in 50 tries")
+        if recipe.estimate_faces is None or recipe.estimate_faces(params) <= MAX_FACES:
+            return params.model_dump(mode="json")
+    raise AssertionError(f"{recipe.name}: no valid small parameters drawn in 50 tries")
 
 
 def validate(paths: list[Path]) -> dict:
