@@ -15,6 +15,11 @@ from pydantic import model_validator
 from ..curves import Bezier
 from ..model import Model
 from .parts import (
+    ARM_RINGS,
+    FOOT_RINGS,
+    LEG_RINGS,
+    SAMPLES,
+    TOL,
     ankle_depth,
     boundary_edges,
     create_arm,
@@ -26,7 +31,6 @@ from .parts import (
 from .registry import RecipeParams, param, register
 
 EGG_CELLS = (1, 1, 1)  # a cube rounds into an ovoid; the spec's 2×3×2 stays a rounded box
-SAMPLES = 16
 ARM_SPLIT = (0.42, 0.36, 0.22)  # upper arm, forearm, hand: fractions of the arm length
 LEG_SPLIT = (0.5, 0.42, 0.08)  # thigh, shin, ankle: fractions of the leg length
 MIN_FOOT = 0.02  # metres the foot must reach in front of the ankle before its toes
@@ -116,6 +120,7 @@ def create_egg(p: EggParams, bottom: float) -> Model:
                     side=sign * np.eye(3)[axis],
                     centre=0.0,
                     samples=SAMPLES,
+                    tol=TOL,
                 )
         lo, hi = egg.bounding_box()
     size = np.array([p.egg_width, p.egg_height, p.egg_depth])
@@ -154,14 +159,15 @@ def estimate_faces(p: EggParams) -> int:
     ms), the limbs counted as rings of footprint-outline faces, the toes bounded by
     `toe_faces_bound`, and each smoothing level at most doubles the count."""
     model, arms, legs, step = egg_and_footprints(p)
-    arm_steps = sum(steps_for(f * p.arm_length, step, 2) for f in ARM_SPLIT)
+    steps = [step] * 3
+    arm_steps = sum(map(steps_for, (f * p.arm_length for f in ARM_SPLIT), steps, ARM_RINGS))
     thigh, shin, _ = (f * p.leg_length for f in LEG_SPLIT)
-    leg_steps = steps_for(thigh, step, 3) + steps_for(shin, step, 3) + 1
+    leg_steps = sum(map(steps_for, (thigh, shin, 0.0), steps, LEG_RINGS))
     total = model.num_faces
     for side in ("left", "right"):
         arm, leg = boundary_edges(arms[side]), boundary_edges(legs[side])
         total += arm * arm_steps + leg * leg_steps
-        total += (2 * leg + 2) * steps_for(p.foot_length, step, 2)
+        total += (2 * leg + 2) * steps_for(p.foot_length, step, FOOT_RINGS)
         total += toe_faces_bound(p.num_toes, p.toe_threshold, leg)
     return total * 2**p.smooth_levels
 

@@ -19,6 +19,10 @@ from pydantic import model_validator
 
 from ..model import Model
 from .parts import (
+    ARM_RINGS,
+    FOOT_RINGS,
+    HEAD_RINGS,
+    LEG_RINGS,
     ankle_depth,
     create_arm,
     create_head,
@@ -192,14 +196,17 @@ def estimate_faces(p: HumanParams) -> int:
     plan = Plan.of(p)
     g, h, u = plan.grid, plan.h, plan.step
     head_cols = math.floor(0.825 * g.nx + 1e-9) - math.ceil(0.175 * g.nx - 1e-9)
-    head = 2 * (head_cols + g.nz) * (steps_for(p.neck_length * h, u, 2) + steps_for(h, u, 5))
-    arm_steps = sum(steps_for(x * h, u, 2) for x in (p.upper_arm, p.forearm, p.hand))
+    head_steps = sum(map(steps_for, (p.neck_length * h, h), (u, u), HEAD_RINGS))
+    head = 2 * (head_cols + g.nz) * head_steps
+    arm_lengths = (p.upper_arm * h, p.forearm * h, p.hand * h)
+    arm_steps = sum(map(steps_for, arm_lengths, (u, u, u), ARM_RINGS))
     arm = 2 * (plan.arm_rows + plan.arm_cols) * arm_steps
     knee = plan.crotch * p.knee_ratio
-    leg_steps = steps_for(plan.crotch - knee, u, 3) + steps_for(knee - p.foot_height * h, u, 3)
+    leg_lengths = (plan.crotch - knee, knee - p.foot_height * h, 0.0)
+    leg_steps = sum(map(steps_for, leg_lengths, (u, u, u), LEG_RINGS))
     k = g.nx // 2
-    leg = 2 * (k + g.nz) * (leg_steps + 1)
-    foot = (2 * k + 2) * steps_for(p.foot_length * h, u, 2)
+    leg = 2 * (k + g.nz) * leg_steps
+    foot = (2 * k + 2) * steps_for(p.foot_length * h, u, FOOT_RINGS)
     toes = toe_faces_bound(p.num_toes, p.toe_threshold, k)
     base = g.num_faces + head + 2 * (arm + leg + foot + toes)
     return base * 2**p.smooth_levels

@@ -21,6 +21,13 @@ from ..model import Extrusion, Model
 from ..selection import Selection
 
 SAMPLES = 64  # polyline segments per shaping call; bisection on the exact curve refines
+TOL = 1e-6  # shaping tolerance relative to the part's extent: about a micrometre on a body
+DEGREE = 1  # limb outlines pass through their stations; the final smoothing rounds them
+# Fewest extrusion rings per segment, so every outline has rings to act on.
+HEAD_RINGS = (2, 5)  # neck, head
+ARM_RINGS = (2, 2, 3)  # upper arm, forearm, hand
+LEG_RINGS = (3, 3, 1)  # thigh, shin, ankle (always one ring)
+FOOT_RINGS = 2  # heel to the toe end
 AXIS = np.eye(3)
 
 # Outlines: stations (segment index, fraction of that segment) from the limb's root,
@@ -38,7 +45,7 @@ FOOT_TOP = (1.0, 1.0, 0.75, 0.62, 0.58)  # height above the sole, fraction of th
 # reference: half the arm thickness.
 ARM_MARKS = ((0, 0.0), (0, 0.45), (0, 1.0), (1, 0.35), (1, 1.0), (2, 0.45), (2, 1.0))
 ARM_THICK = (1.05, 0.88, 0.7, 0.72, 0.45, 0.28, 0.18)
-ARM_WIDE = (1.0, 0.86, 0.7, 0.78, 0.6, 0.9, 0.75)
+ARM_WIDE = (1.0, 0.86, 0.7, 0.78, 0.5, 1.1, 0.9)
 # Neck and head (neck base, mid-neck, chin, jaw, cheek, temple, crown, top);
 # reference: half the neck width at the first three, half the head width / depth after.
 HEAD_MARKS = ((0, 0.0), (0, 0.5), (1, 0.0), (1, 0.12), (1, 0.35), (1, 0.6), (1, 0.85), (1, 1.0))
@@ -158,7 +165,7 @@ def profile(
 ) -> None:
     """Shape a limb to outline curves along its axis (spec §5.4).
 
-    For each cross axis ``b`` two clamped cubic B-splines, one per side, run from
+    For each cross axis ``b`` two B-splines of degree `DEGREE`, one per side, run from
     the limb's root to its tip at the given distances from the selection's centre
     line, and the selection is shaped to each with ``vertices="proportional"``
     (projection: the third axis, displacement: ``b``), both sides about the same
@@ -193,13 +200,14 @@ def profile(
                 points[0, b] = centre[b] + sign * extent
             model.shape_to_curve(
                 selection,
-                BSpline(points, degree=min(3, len(points) - 1)),
+                BSpline(points, degree=DEGREE),
                 AXIS[k],
                 AXIS[b],
                 vertices="proportional",
                 side=sign * AXIS[b],
                 centre=centre[b],
                 samples=SAMPLES,
+                tol=TOL,
             )
 
 
@@ -229,13 +237,17 @@ def create_head(
     footprint's named ancestor).
     """
     cap = extrude_segment(
-        model, footprint, (0, neck_length, 0), steps_for(neck_length, step, 2), neck_name
+        model,
+        footprint,
+        (0, neck_length, 0),
+        steps_for(neck_length, step, HEAD_RINGS[0]),
+        neck_name,
     )
     extrude_segment(
         model,
         within(model, neck_name, cap),
         (0, head_height, 0),
-        steps_for(head_height, step, 5),
+        steps_for(head_height, step, HEAD_RINGS[1]),
         name,
     )
     neck = 0.5 * neck_width * np.asarray(NECK_WIDE)
@@ -278,7 +290,8 @@ def create_arm(
     out = 1.0 if side == "left" else -1.0
     cap = footprint
     parent = None
-    for part, length, minimum in (("arm", upper, 2), ("forearm", fore, 2), ("hand", hand, 2)):
+    parts = zip(("arm", "forearm", "hand"), (upper, fore, hand), ARM_RINGS, strict=True)
+    for part, length, minimum in parts:
         region = cap if parent is None else within(model, parent, cap)
         cap = extrude_segment(
             model, region, (out * length, 0, 0), steps_for(length, step, minimum), p + part
@@ -361,11 +374,12 @@ def create_leg(
     p = f"{name}_" if prefix is None else prefix
     shin_name, foot_name = p + "shin", p + "foot"
     down = (0.0, -1.0, 0.0)
-    cap = extrude_segment(model, footprint, (0, -thigh, 0), steps_for(thigh, step, 3), name)
-    cap = extrude_segment(
-        model, within(model, name, cap), (0, -shin, 0), steps_for(shin, step, 3), shin_name
+    thigh_rings, shin_rings, ankle_rings = (
+        steps_for(x, step, m) for x, m in zip((thigh, shin, 0.0), LEG_RINGS, strict=True)
     )
-    extrude_segment(model, within(model, shin_name, cap), (0, -ankle, 0), 1, foot_name)
+    cap = extrude_segment(model, footprint, (0, -thigh, 0), thigh_rings, name)
+    cap = extrude_segment(model, within(model, name, cap), (0, -shin, 0), shin_rings, shin_name)
+    extrude_segment(model, within(model, shin_name, cap), (0, -ankle, 0), ankle_rings, foot_name)
     leg = model.selection(name)
 
     lo, hi = footprint.bounding_box()
@@ -384,7 +398,7 @@ def create_leg(
             f"behind an ankle {hi[2] - lo[2]:.4g} m deep"
         )
     front_faces = foot.select(facing=((0.0, 0.0, 1.0), 0.7))
-    extrude_segment(model, front_faces, (0, 0, forward), steps_for(forward, step, 2))
+    extrude_segment(model, front_faces, (0, 0, forward), steps_for(forward, step, FOOT_RINGS))
     lo, hi = foot.bounding_box()
     top = (hi[1] - lo[1]) * np.asarray(FOOT_TOP) - 0.5 * (hi[1] - lo[1])
     heel_t = np.asarray(FOOT_T)
@@ -413,13 +427,14 @@ def _shape_top(model: Model, foot: Selection, t: np.ndarray, top: np.ndarray) ->
     points[:, 1] = mid + top
     model.shape_to_curve(
         foot,
-        BSpline(points, degree=min(3, len(t) - 1)),
+        BSpline(points, degree=DEGREE),
         AXIS[0],
         AXIS[1],
         vertices="proportional",
         side=AXIS[1],
         centre=mid,
         samples=SAMPLES,
+        tol=TOL,
     )
 
 

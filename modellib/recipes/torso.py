@@ -17,8 +17,7 @@ import numpy as np
 from ..curves import Bezier, BSpline, Curve
 from ..model import Model
 from ..selection import Selection
-
-SAMPLES = 64  # polyline segments per shaping: bisection on the exact curve does the rest
+from .parts import SAMPLES, TOL
 
 
 @dataclass(frozen=True)
@@ -137,6 +136,7 @@ def torso_curves(model: Model, torso: Selection, shape: TorsoShape) -> None:
             side=side * displacement,
             centre=float(centre @ displacement),
             samples=SAMPLES,
+            tol=TOL,
         )
 
     # cross-section (top view): front and back corners pulled in, so it reads round
