@@ -265,6 +265,7 @@ class ModelService:
         if self._pool is None:
             if self._pool_kind == "process":
                 context = multiprocessing.get_context("forkserver")
+                context.set_forkserver_preload([__name__])  # workers share the imports
                 self._pool = ProcessPoolExecutor(self._pool_size, mp_context=context)
             else:
                 self._pool = ThreadPoolExecutor(self._pool_size, thread_name_prefix="procmod-build")

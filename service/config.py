@@ -34,7 +34,7 @@ class Settings(BaseSettings):
         default_factory=list, description="allowed CORS origins, comma-separated ('*' for any)"
     )
     build_pool: Literal["thread", "process"] = Field(
-        "thread", description="worker pool that runs the numpy builds"
+        "process", description="worker pool that runs the builds: process or thread"
     )
     build_workers: int = Field(2, ge=1, description="builds running at once, per uvicorn worker")
     static_dir: Path = Field(STATIC_DIR, description="directory of the viewer served at /")
