@@ -143,30 +143,33 @@ def connected_labels(num_nodes: int, a: np.ndarray, b: np.ndarray) -> np.ndarray
 
 
 def path_roots(num_nodes: int, a: np.ndarray, b: np.ndarray, longest: int) -> np.ndarray:
-    """One root per component of a graph made of disjoint paths and cycles.
-
-    Each node has at most one out-link and one in-link (``a`` and ``b`` each hold
-    distinct nodes), and no component has more than ``longest`` nodes. Pointer
-    doubling for ceil(log2 L) rounds carries every node to its path's last node
-    while keeping the smallest node seen, which on a cycle is the cycle's
-    minimum: O(n log L) work, with no general graph search.
-
-    Parameters
-    ----------
-    num_nodes : int
-    a, b : (m,) int64 links ``a[i] -> b[i]``
-    longest : int, an upper bound on the nodes of a component
+    """`successor_roots` of the graph with links ``a[i] -> b[i]`` ((m,) int64 each).
 
     Returns
     -------
-    (num_nodes,) int64 root of each node: the last node of its path (itself when
+    (num_nodes,) int64 root of each node (see `successor_roots`).
+    """
+    succ = np.arange(num_nodes, dtype=np.int64)
+    succ[a] = b
+    return successor_roots(succ, longest)
+
+
+def successor_roots(succ: np.ndarray, longest: int) -> np.ndarray:
+    """One root per component of a graph made of disjoint paths and cycles.
+
+    ``succ`` (n,) int64 gives each node's successor (itself when it has none);
+    no two nodes share a successor and no component has more than ``longest``
+    nodes. Pointer doubling for ceil(log2 L) rounds carries every node to its
+    path's last node while keeping the smallest node seen, which on a cycle is
+    the cycle's minimum: O(n log L) work, with no general graph search.
+
+    Returns
+    -------
+    (n,) int64 root of each node: the last node of its path (itself when
     unlinked), or the smallest node of its cycle.
     """
-    nodes = np.arange(num_nodes, dtype=np.int64)
-    succ = nodes.copy()
-    succ[a] = b
-    linked = np.zeros(num_nodes, dtype=bool)
-    linked[a] = True
+    nodes = np.arange(len(succ), dtype=np.int64)
+    linked = succ != nodes
     low = nodes
     for _ in range(max(longest - 1, 0).bit_length()):
         low = np.minimum(low, low[succ])

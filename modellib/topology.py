@@ -148,23 +148,22 @@ class Topology:
         (K,) int64 fan root of each masked corner, in ascending corner order.
         """
         num = len(self.corners)
-        nodes = np.arange(num, dtype=np.int64)
-        idx = nodes if corner_mask is None else np.flatnonzero(corner_mask)
+        idx = np.arange(num, dtype=np.int64) if corner_mask is None else np.flatnonzero(corner_mask)
+        nodes = np.arange(len(idx), dtype=np.int64)
         t = self.twin[idx]
         # half-edge c: v -> w; its twin w -> v ends at v, so corner next(t) sits at v.
         # Each corner has at most one such successor and (twin being an involution)
         # is the successor of at most one, so the fans are paths and cycles.
-        a = np.flatnonzero(t >= 0)
-        b = self.next_corner[t[a]]
-        if corner_mask is not None:
-            keep = corner_mask[b]
-            a = a[keep]
+        after = self.next_corner[t]  # meaningless where t == -1, masked below
+        if corner_mask is None:
+            succ = np.where(t >= 0, after, nodes)
+        else:
             local = np.empty(num, dtype=np.int64)
-            local[idx] = np.arange(len(idx), dtype=np.int64)
-            b = local[b[keep]]
+            local[idx] = nodes
+            succ = np.where((t >= 0) & corner_mask[after], local[after], nodes)
         # a fan holds at most as many corners as its vertex has
         longest = int(np.bincount(self.corners[idx]).max()) if len(idx) else 0
-        return idx[grouping.path_roots(len(idx), a, b, longest)]
+        return idx[grouping.successor_roots(succ, longest)]
 
     def corner_fans(self, corner_mask: np.ndarray | None = None) -> np.ndarray:
         """Group the corners around each vertex into fans (see `fan_roots`).
