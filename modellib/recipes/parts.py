@@ -15,6 +15,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from .. import grouping
 from ..curves import BSpline
 from ..errors import EmptySelectionError, ParameterError, ThresholdNotReachedError
 from ..model import Extrusion, Model
@@ -418,6 +419,21 @@ def create_leg(
     return leg
 
 
+def _slab_counts(region: Selection, slabs: np.ndarray) -> np.ndarray:
+    """(k,) faces of ``region`` whose x range lies in each of the (k, 2) ratio ``slabs`` of
+    its box, with a loose tolerance: never fewer than ``region.select(x=slab)`` holds, so
+    a short count proves a toe short without k selections."""
+    m = region.model
+    element, offsets = grouping.select_segments(m.offsets, region.face_mask())
+    x = m.vertices[m.corners[element], 0]
+    low, high = np.minimum.reduceat(x, offsets[:-1]), np.maximum.reduceat(x, offsets[:-1])
+    lo, width = low.min(), high.max() - low.min()
+    eps = 1e-3 * width
+    bounds = lo + slabs * width
+    inside = (low >= bounds[:, :1] - eps) & (high <= bounds[:, 1:] + eps)  # (k, faces)
+    return inside.sum(axis=1)
+
+
 def _shape_top(model: Model, foot: Selection, t: np.ndarray, top: np.ndarray) -> None:
     """The foot's upper outline (side view): ``top`` (n,) above its mid-height at ``t``."""
     lo, hi = foot.bounding_box()
@@ -472,12 +488,14 @@ def foot_model(
     size = 1.0 / num_toes
     gap = 0.1 * size
     order = range(num_toes) if medial != 1.0 else range(num_toes - 1, -1, -1)
+    slabs = np.array([(i * size + gap, (i + 1) * size - gap) for i in order])
+    toe_end = foot.select(z=(0.75, 1.0), facing=forward)  # labels follow its refinement
     level = 0
     while True:
         region = foot.select(y=(0.0, 0.4), z=(0.75, 1.0), facing=forward)
         toes = []
-        if region.num_faces >= num_toes * threshold:  # else some toe is surely short
-            toes = [region.select(x=(i * size + gap, (i + 1) * size - gap)) for i in order]
+        if region.num_faces and _slab_counts(region, slabs).min() >= threshold:
+            toes = [region.select(x=tuple(slab)) for slab in slabs]
         if toes and min(toe.num_faces for toe in toes) >= threshold:
             break
         if level == max_refinements:
@@ -486,8 +504,7 @@ def foot_model(
                 f"faces after {max_refinements} refinements"
             )
         # the seed refines the toe region; while it is empty, the whole toe end
-        coarse = region if region.num_faces else foot.select(z=(0.75, 1.0), facing=forward)
-        model.subdivide(coarse, smoothness=0.0)
+        model.subdivide(region if region.num_faces else toe_end, smoothness=0.0)
         level += 1
     all_toes = toes[0]
     for toe in toes[1:]:
