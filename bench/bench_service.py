@@ -167,17 +167,20 @@ def _varied_bodies(recipe: recipes.Recipe, count: int) -> list[dict]:
     return [{name: prop["default"] + (i + 1) * step} for i in range(count)]
 
 
-def _peak_rss_mib(pid: int) -> float:
-    """Peak resident set (VmHWM) of ``pid`` plus its children's, MiB."""
-    pids = [pid]
-    children = Path(f"/proc/{pid}/task/{pid}/children")
-    if children.exists():
-        pids += [int(p) for p in children.read_text().split()]
-    total = 0
-    for p in pids:
-        status = Path(f"/proc/{p}/status").read_text()
-        total += int(re.search(r"VmHWM:\s+(\d+) kB", status).group(1))
-    return total / 1024
+def _peak_rss_mib(pid: int) -> tuple[float, float, int]:
+    """Peak resident set (VmHWM, MiB) of ``pid``, the sum over it and all its descendants
+    (an upper bound: shared pages count once per process), and their number."""
+    pids, todo = [], [pid]
+    while todo:
+        p = todo.pop()
+        pids.append(p)
+        for children in Path(f"/proc/{p}/task").glob("*/children"):
+            todo += [int(c) for c in children.read_text().split()]
+    peaks = [
+        int(re.search(r"VmHWM:\s+(\d+) kB", Path(f"/proc/{p}/status").read_text()).group(1))
+        for p in pids
+    ]
+    return peaks[0] / 1024, sum(peaks) / 1024, len(pids)
 
 
 def _hits_during_builds(
@@ -292,15 +295,23 @@ def run(quick: bool = False) -> list[dict]:
             )
         )
         glb_mib = cached * 100 / 2**20
-        rows.append(
+        main, total, processes = _peak_rss_mib(pid)
+        rows += [
             row(
-                f"peak RSS after 100 distinct {name} builds ({glb_mib:.0f} MiB of GLB)",
-                _peak_rss_mib(pid),
+                f"peak RSS of the server process after 100 distinct {name} builds "
+                f"({glb_mib:.0f} MiB of GLB cached)",
+                main,
                 "MiB",
                 peer="cache_bytes setting",
                 peer_figure=CACHE_BYTES / 2**20,
-            )
-        )
+            ),
+            row(
+                f"summed peak RSS of all {processes} service processes (server, forkserver, "
+                "pool workers)",
+                total,
+                "MiB",
+            ),
+        ]
 
     pools = {pool: _hits_during_builds(pool, recipe, seconds) for pool in ("thread", "process")}
     for pool, other in (("thread", "process"), ("process", "thread")):

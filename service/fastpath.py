@@ -69,7 +69,8 @@ class CacheHitMiddleware:
                 if recipe is not None and _header(scope, b"content-length") is not None:
                     body = await _read_body(receive)
                     response = self._built(scope, recipe, body)
-                    receive = _replay(body, receive)
+                    if response is None:
+                        receive = _replay(body, receive)
             if response is not None:
                 await response(scope, receive, send)
                 return
@@ -124,14 +125,14 @@ class CacheHitMiddleware:
 
 
 async def _read_body(receive: Receive) -> bytes:
-    chunks = []
-    while True:
+    message = await receive()
+    body = message.get("body", b"")
+    if not message.get("more_body", False):
+        return body  # the usual case: one message
+    chunks = [body]
+    while message.get("more_body", False) and message["type"] == "http.request":
         message = await receive()
-        if message["type"] != "http.request":
-            break
         chunks.append(message.get("body", b""))
-        if not message.get("more_body", False):
-            break
     return b"".join(chunks)
 
 

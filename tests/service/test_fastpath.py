@@ -88,3 +88,21 @@ async def test_a_miss_replays_the_body_to_the_route(client: httpx.AsyncClient, t
     assert response.status_code == 200 and response.headers["x-cache"] == "miss"
     assert int(response.headers["x-face-count"]) == 6 * 7**2
     assert test_recipes["crate"] == 1
+
+
+async def test_a_body_in_several_messages_is_read_whole(client: httpx.AsyncClient):
+    body = json.dumps({"cells": 3, "size": 2.0}).encode()
+    first = await client.post(URL, content=body, headers={"Content-Type": "application/json"})
+
+    async def pieces():
+        for i in range(0, len(body), 5):
+            yield body[i : i + 5]
+
+    split = await client.post(
+        URL,
+        content=pieces(),
+        headers={"Content-Type": "application/json", "Content-Length": str(len(body))},
+    )
+    assert split.request.headers["content-length"] == str(len(body))
+    assert split.status_code == 200 and split.headers["x-cache"] == "hit"
+    assert split.content == first.content
