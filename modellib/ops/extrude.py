@@ -102,21 +102,19 @@ def extrude_faces(
     # boundary half-edges: region corners whose edge has no region face on the other side
     twin_face = face[t]
     interior = has_twin & in_region[twin_face]
-    on_boundary = ~interior
-    boundary = rc[on_boundary]
-    # a fan is a run of region corners around one vertex joined by region-interior
-    # edges; an open one is rooted at its last corner, which starts a boundary half-edge
-    root = topo.fan_roots(region_corner)
-    boundary_fan = np.zeros(len(corners), dtype=bool)
-    boundary_fan[boundary] = True
-    # a vertex also touched by a non-region face (a bowtie) must not move in place
-    shared = np.zeros(num_vertices, dtype=bool)
-    shared[corners[~region_corner]] = True
-    open_fan = boundary_fan[root]
-    copy = open_fan | shared[v_rc]
-
+    boundary = rc[~interior]
+    # A vertex on a boundary half-edge or also used by a non-region face (a bowtie)
+    # stays where it is, and each fan of region corners around it (a run joined by
+    # region-interior edges) gets its own displaced copy; every other region vertex
+    # is moved in place.
+    split = np.zeros(num_vertices, dtype=bool)
+    split[corners[~region_corner]] = True
+    split[corners[boundary]] = True
+    copy = split[v_rc]
     copied = rc[copy]
-    _, first, inverse = np.unique(root[copy], return_index=True, return_inverse=True)
+    fan_mask = np.zeros(len(corners), dtype=bool)
+    fan_mask[copied] = True
+    _, first, inverse = np.unique(topo.fan_roots(fan_mask), return_index=True, return_inverse=True)
     num_sides = len(boundary)
     out_corners = np.empty(len(corners) + 4 * num_sides, dtype=np.int64)
     new_corners = out_corners[: len(corners)]
@@ -144,7 +142,7 @@ def extrude_faces(
         caps=np.flatnonzero(in_region),
         sides=np.arange(num_faces, num_faces + num_sides, dtype=np.int64),
         translated_components=_closed_pieces(
-            in_region, np.diff(offsets), twin_face, interior & (rc < t), face[rc[open_fan]]
+            in_region, np.diff(offsets), twin_face, interior & (rc < t), face[boundary]
         ),
     )
 
@@ -222,10 +220,9 @@ def _closed_pieces(
 
     ``sizes`` (F,) are the face sizes; per region corner (K,, ascending),
     ``twin_face`` is the face across its edge and ``links`` marks one half-edge
-    of each region-interior edge; ``touched`` lists the faces with a corner on an
-    open fan. A piece has a boundary exactly when it has an open fan, so when
-    every region face is touched there is no piece without boundary and no
-    graph search is needed.
+    of each region-interior edge; ``touched`` lists the faces with a boundary
+    half-edge. When every region face is touched there is no piece without
+    boundary and no graph search is needed.
     """
     from scipy.sparse import csr_array
     from scipy.sparse.csgraph import connected_components

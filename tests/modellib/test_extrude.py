@@ -282,6 +282,26 @@ def test_bowtie_vertex_the_translated_component_detaches():
     )
 
 
+def test_bowtie_vertex_with_region_on_both_sides_keeps_the_side_walls_in_place():
+    # a lone quad (open, so all four edges are boundary) shares a corner with a cube
+    cube = Model.box(center=(0.5, 0.5, 0.5))
+    corner = vertex_at(cube, (1, 1, 1))
+    vertices = np.concatenate([cube.vertices, [(2, 1, 1), (2, 2, 1), (1, 2, 1)]])
+    faces = [*face_lists(cube.corners, cube.offsets), (corner, 8, 9, 10)]
+    m = Model.from_arrays(vertices, faces)
+    out = extrude_faces(m.vertices, m.corners, m.offsets, np.ones(7, bool), (0, 0, 0.5))
+    assert out.translated_components == 1  # the cube; the quad has four sides
+    assert len(out.offsets) - 1 == 7 + 4
+    # the shared vertex keeps its place for the quad's walls; both fans get copies
+    assert len(out.vertices) == 11 + 4 + 1
+    sides = out.corners[len(m.corners) :].reshape(-1, 4)
+    np.testing.assert_array_equal(out.vertices[sides[:, :2]], m.vertices[sides[:, :2]])
+    np.testing.assert_array_equal(
+        out.vertices[out.corners[: len(m.corners)]], m.vertices[m.corners] + (0, 0, 0.5)
+    )
+    check_mesh(out.vertices, out.corners, out.offsets, chi=2 + 1, closed=False)
+
+
 def test_open_grid_all_and_center():
     m = open_grid(3)
     boundary = {frozenset(e) for e in m.topology.edges[m.topology.boundary_edges].tolist()}
