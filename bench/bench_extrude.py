@@ -13,7 +13,8 @@ vertices and delete the old faces, as Blender's extrude-region does), run in a
 subprocess by `bench/bmesh_extrude_peer.py` when ``bpy`` imports (from the
 environment, or from the folder named by ``PROCMOD_BPY_PATH``). For (b) it is
 handed the region and times the operators only; for (c) it runs the same build,
-selecting in Python. Figures are medians of several runs after a warm-up.
+selecting in Python. Figures are medians of several runs after a warm-up, the three cases
+timed in turn.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ import numpy as np
 
 from modellib import Model
 
-from .timing import Timing, measure, print_rows, row
+from .timing import Timing, measure_interleaved, print_rows, row
 
 REGION_TARGET = 2e6  # region faces per second for select + extrude at 100k
 TORSO_TARGET = 0.1  # seconds for the 85-extrusion torso
@@ -83,7 +84,7 @@ def bmesh_peer(*args: str) -> Timing | None:
 
 
 def run(quick: bool = False) -> list[dict]:
-    runs = 5 if quick else 9
+    runs = 5 if quick else 15
     n = 100 if quick else 316
     base = Model.box(cells=(n, n, 1))
     v, c, o = base.vertices, base.corners, base.offsets
@@ -102,14 +103,14 @@ def run(quick: bool = False) -> list[dict]:
     def select_extrude(model: Model) -> None:
         model.extrude(model.select(z=(1, 1)), vector)
 
-    warm = measure(select_extrude, runs=runs, setup=fresh(True))
-    cold = measure(select_extrude, runs=runs, setup=fresh(False))
+    warm, cold, build = measure_interleaved(
+        [(select_extrude, fresh(True)), (select_extrude, fresh(False)), (torso, None)], runs=runs
+    )
     with tempfile.TemporaryDirectory() as tmp:
         mesh = Path(tmp) / "region.bin"
         write_mesh(mesh, base, region, vector)
         peer_region = bmesh_peer("region", str(mesh), str(3 if quick else 5))
-    build = measure(torso, runs=runs)
-    peer_torso = bmesh_peer("torso", str(3 if quick else 5))
+    peer_torso = bmesh_peer("torso", str(5 if quick else 9))
 
     faces = len(region)
     label = f"{faces / 1e3:.0f}k of {base.num_faces / 1e3:.0f}k faces"

@@ -44,6 +44,30 @@ def measure(
     return Timing(median, samples[0], samples[-1], runs)
 
 
+def measure_interleaved(
+    cases: list[tuple[Callable[..., Any], Callable[[], Any] | None]], *, runs: int = 5
+) -> list[Timing]:
+    """`measure` several ``(fn, setup)`` cases round-robin, after one warm-up round.
+
+    Interleaving spreads a busy machine's slow spells over every case alike.
+    """
+    samples: list[list[float]] = [[] for _ in cases]
+    for round_ in range(runs + 1):
+        for (fn, setup), out in zip(cases, samples, strict=True):
+            arg = setup() if setup is not None else None
+            start = time.perf_counter()
+            fn(arg) if setup is not None else fn()
+            if round_:
+                out.append(time.perf_counter() - start)
+    timings = []
+    for s in samples:
+        s.sort()
+        mid = len(s) // 2
+        median = s[mid] if len(s) % 2 else (s[mid - 1] + s[mid]) / 2
+        timings.append(Timing(median, s[0], s[-1], runs))
+    return timings
+
+
 def row(
     name: str,
     figure: float,
