@@ -154,6 +154,21 @@ class Selection:
         )
         return m._new_selection(mask, name, self)
 
+    def where(self, mask: np.ndarray, name: str | None = None) -> Selection:
+        """The child selection of this selection's faces where ``mask`` (F,) bool is True.
+
+        For selection rules beyond bounding boxes (the paper's "other geometric
+        conditions"); faces outside this selection are never included.
+        """
+        self._check()
+        m = self._model
+        mask = np.asarray(mask)
+        if mask.dtype != bool or mask.shape != (m.num_faces,):
+            raise ValueError(
+                f"mask: expected a ({m.num_faces},) bool array, got {mask.dtype} {mask.shape}"
+            )
+        return m._new_selection(mask & self.face_mask(), name, self)
+
     def refine_until(self, min_faces: int, max_levels: int = 8) -> int:
         """Flat-subdivide this selection adaptively until it holds ``min_faces`` faces.
 

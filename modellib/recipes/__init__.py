@@ -3,7 +3,7 @@
 Recipe modules are imported here by name, which registers them.
 """
 
-from . import chair, egg, human, table  # noqa: F401  (importing registers them)
+from . import chair, egg, human, luggage, table  # noqa: F401  (importing registers them)
 from .registry import (
     Recipe,
     RecipeParams,

@@ -10,7 +10,7 @@ from pydantic import model_validator
 
 from ..model import Model
 from .registry import RecipeParams, param, register
-from .table import slab_with_legs
+from .table import MIN_CELL, slab_with_legs
 
 
 class ChairParams(RecipeParams):
@@ -43,7 +43,7 @@ class ChairParams(RecipeParams):
         0.40,
         ge=0.0,
         le=0.90,
-        description="Back height above the seat (0 gives a stool)",
+        description="Back height above the seat (below 0.1 mm: a stool)",
         unit="m",
         step=0.01,
     )
@@ -94,7 +94,7 @@ def build_chair(p: ChairParams) -> Model:
         name="seat",
         extra_z_cuts=(p.back_thickness,),
     )
-    if p.back_height > 0:
+    if p.back_height >= MIN_CELL:  # anything lower is a stool, not a sliver of a back
         strip = seat.select(y=(0.99, 1.0), z=(0.0, p.back_thickness / p.seat_depth))
         rise = p.back_height / p.back_segments
         tip = model.extrude(strip, (0.0, rise, 0.0), label="back")

@@ -62,9 +62,10 @@ def slab_with_legs(
     zs = breakpoints(*leg_cuts(width, leg_inset, leg_thickness), *extra_z_cuts)
     model = Model.block(xs - length / 2, [top_height - thickness, top_height], zs - width / 2)
     slab = model.select(name=name)
-    near_x = snapped_ratios(xs, leg_inset, leg_inset + leg_thickness)
-    near_z = snapped_ratios(zs, leg_inset, leg_inset + leg_thickness)
-    far_x, far_z = (1 - near_x[1], 1 - near_x[0]), (1 - near_z[1], 1 - near_z[0])
+    reach = leg_inset + leg_thickness
+    near_x, near_z = snapped_ratios(xs, leg_inset, reach), snapped_ratios(zs, leg_inset, reach)
+    far_x = snapped_ratios(xs, length - reach, length - leg_inset)
+    far_z = snapped_ratios(zs, width - reach, width - leg_inset)
     corners = [(far_x, far_z), (near_x, far_z), (far_x, near_z), (near_x, near_z)]
     # select every footprint before growing any leg: legs join the slab's bbox
     feet = [slab.select(x=x, y=(0.0, 0.01), z=z) for x, z in corners]

@@ -159,6 +159,8 @@ def test_chair_back_and_stool():
     assert back.bounding_box()[0][2] == pytest.approx(lo[2])  # at the rear (min z)
     stool = recipes.build("chair", back_height=0.0)
     assert "back" not in stool.selections
+    # a back lower than the smallest cell is no back (rather than a sliver)
+    assert "back" not in recipes.build("chair", back_height=5e-324).selections
     assert stool.vertices[:, 1].max() == pytest.approx(p.seat_height)
     # the back region is a strip of 1 × n_x cells; its extrusion adds 2 n_x + 2 per segment
     n_x = 3  # seat breakpoints without inset: 0, leg, w - leg, w

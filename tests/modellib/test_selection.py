@@ -178,3 +178,14 @@ def test_names_other_models_and_unknown_lookups():
         m.select(x=(0, 1)) | other.select(x=(0, 1))
     with pytest.raises(ValueError, match="tol"):
         m.select(tol=-1.0)
+
+
+def test_where_selects_by_mask_within_the_parent():
+    m = Model.box(cells=(2, 2, 2))
+    left = m.select(x=(0, 0.5))
+    up = m.face_normals()[:, 1] > 0.5
+    top_left = left.where(up, name="top_left")
+    np.testing.assert_array_equal(top_left.face_mask(), up & left.face_mask())
+    assert top_left.parent is left and top_left.num_faces == 2
+    with pytest.raises(ValueError, match="mask"):
+        left.where(np.ones(3, dtype=bool))

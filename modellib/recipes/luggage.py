@@ -1,0 +1,160 @@
+"""The Luggage of Experiment 4 (paper §6.4): a hollow trunk, an arched lid and many legs.
+
+The trunk is hollowed by extruding its top inward; the lid is a separate block
+shaped onto an arch by the curve tool; the legs are grown from footprints on
+the trunk's base by the very leg procedure the human uses (`parts.create_leg`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydantic import model_validator
+
+from ..curves import Bezier
+from ..model import Model
+from .parts import create_leg
+from .registry import RecipeParams, param, register
+from .table import breakpoints, snapped_ratios
+
+LID_GAP = 0.002  # metres between trunk rim and closed lid, so the shells never touch
+TOE_THRESHOLD = 2  # faces per toe before it is grown (Algorithm 4)
+
+
+class LuggageParams(RecipeParams):
+    """Parameters of the Luggage."""
+
+    length: float = param(0.90, ge=0.4, le=2.0, description="Trunk length (x)", unit="m", step=0.01)
+    depth: float = param(0.55, ge=0.3, le=1.2, description="Trunk depth (z)", unit="m", step=0.01)
+    height: float = param(0.50, ge=0.25, le=1.0, description="Trunk height", unit="m", step=0.01)
+    wall_thickness: float = param(
+        0.03, ge=0.01, le=0.10, description="Thickness of the walls and floor", unit="m", step=0.005
+    )
+    lid_height: float = param(
+        0.12, ge=0.05, le=0.4, description="Lid height at its edges", unit="m", step=0.01
+    )
+    lid_arch: float = param(
+        0.08,
+        ge=0.0,
+        le=0.3,
+        description="Rise of the lid's arch at its middle",
+        unit="m",
+        step=0.01,
+    )
+    lid_open_angle: float = param(
+        0.0, ge=0.0, le=110.0, description="Lid opening about the rear hinge", unit="°", step=1.0
+    )
+    num_legs: int = param(
+        8, ge=2, le=64, description="Number of legs (even: two rows)", unit="legs", step=2
+    )
+    leg_length: float = param(
+        0.25, ge=0.05, le=1.0, description="Leg length, hip to floor", unit="m", step=0.01
+    )
+    num_toes: int = param(3, ge=1, le=10, description="Toes per foot", unit="toes", step=1)
+
+    @model_validator(mode="after")
+    def _check(self) -> LuggageParams:
+        if self.num_legs % 2:
+            raise ValueError("num_legs: must be even (the legs stand in two rows)")
+        if 2 * self.wall_thickness >= 0.5 * min(self.length, self.depth):
+            raise ValueError("wall_thickness: the walls would leave no room inside the trunk")
+        if self.wall_thickness >= 0.5 * self.height:
+            raise ValueError("wall_thickness: the floor would be thicker than half the trunk")
+        return self
+
+
+def leg_footprint(p: LuggageParams) -> float:
+    """Side of each leg's square footprint (m)."""
+    per_row = p.num_legs // 2
+    return min(0.6 * p.length / per_row, 0.3 * p.depth, 0.12)
+
+
+def _trunk(p: LuggageParams) -> tuple[Model, list[tuple[tuple[float, float], tuple[float, float]]]]:
+    """The closed trunk block and the (x, z) ratio boxes of the leg footprints."""
+    per_row, side, w = p.num_legs // 2, leg_footprint(p), p.wall_thickness
+    centres = (np.arange(per_row) + 0.5) * p.length / per_row
+    leg_x = np.concatenate([centres - side / 2, centres + side / 2])
+    margin = min(w, 0.1 * p.depth)
+    rows = (margin, p.depth - margin - side)
+    xs = breakpoints(0.0, w, p.length - w, p.length, *leg_x)
+    zs = breakpoints(0.0, w, p.depth - w, p.depth, *rows, *(r + side for r in rows))
+    model = Model.block(xs, [0.0, p.height], zs)
+    boxes = [
+        (snapped_ratios(xs, c - side / 2, c + side / 2), snapped_ratios(zs, r, r + side))
+        for r in rows[::-1]  # front row first
+        for c in centres[::-1]  # the model's left (+x) first
+    ]
+    return model, boxes
+
+
+def _lid(p: LuggageParams) -> Model:
+    """The lid: a block resting on the trunk, its top shaped onto an arch, then opened."""
+    lid = Model.box(
+        size=(p.length, p.lid_height, p.depth),
+        cells=(16, 2, 2),
+        center=(p.length / 2, p.height + LID_GAP + p.lid_height / 2, p.depth / 2),
+    )
+    part = lid.select(name="lid")
+    if p.lid_arch > 0:
+        top = p.height + LID_GAP + p.lid_height
+        arch = Bezier(
+            [(0.0, top, 0.0), (p.length / 2, top + 2 * p.lid_arch, 0.0), (p.length, top, 0.0)]
+        )
+        lid.shape_to_curve(part, arch, (0, 0, 1), (0, 1, 0), vertices="proportional")
+    if p.lid_open_angle > 0:
+        a = np.radians(p.lid_open_angle)
+        hinge = np.array([0.0, p.height + LID_GAP, 0.0])
+        turn = np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
+        opening = np.eye(4)
+        opening[:3, :3] = turn.T  # rotate about x so the front edge swings up and back
+        opening[:3, 3] = hinge - turn.T @ hinge
+        lid.transform(opening)
+    return lid
+
+
+def estimate_faces(p: LuggageParams) -> int:
+    """Upper estimate of the face count: the trunk grid, its pocket, the lid, and per
+    leg its rings plus a bound on the toes (twice the largest measured per-toe cost)."""
+    nx, nz = 4 + p.num_legs, 8
+    trunk = 2 * (nx * nz + nx + nz) + 4 * (nx + nz)
+    lid = 2 * (16 * 2 + 2 * 2 + 16 * 2)
+    return trunk + lid + p.num_legs * (200 + 300 * p.num_toes)
+
+
+@register(
+    name="luggage",
+    title="The Luggage",
+    version=1,
+    params=LuggageParams,
+    estimate_faces=estimate_faces,
+)
+def build_luggage(p: LuggageParams) -> Model:
+    """The Luggage: a hollow trunk with an arched lid, walking on many legs (Experiment 4)."""
+    model, boxes = _trunk(p)
+    trunk = model.select(name="trunk")
+    w = p.wall_thickness
+    opening = trunk.select(
+        x=(w / p.length, 1 - w / p.length), y=(0.99, 1.0), z=(w / p.depth, 1 - w / p.depth)
+    )
+    feet = [trunk.select(x=x, y=(0.0, 0.01), z=z) for x, z in boxes]
+    model.extrude(opening, (0.0, -(p.height - w), 0.0), label="interior")
+    head = p.leg_length / 4  # the human's leg in head units: 4 heads from hip to floor
+    # a thigh no wider than the human's in proportion, however wide the footprint
+    thickness = min(leg_footprint(p), 0.3 * p.leg_length)
+    for i, foot in enumerate(feet, start=1):
+        create_leg(
+            model,
+            foot,
+            name=f"leg_{i}",
+            thigh=2 * head,
+            shin=1.7 * head,
+            ankle=0.3 * head,
+            foot_length=1.15 * head,
+            num_toes=p.num_toes,
+            toe_threshold=TOE_THRESHOLD,
+            toe_length=0.18 * head,
+            thickness=thickness,
+        )
+    model.append(_lid(p))
+    lo, hi = model.vertices.min(axis=0), model.vertices.max(axis=0)
+    model.translate((-(lo[0] + hi[0]) / 2, -lo[1], -(lo[2] + hi[2]) / 2))
+    return model

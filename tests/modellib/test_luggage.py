@@ -1,0 +1,69 @@
+"""The Luggage (Experiment 4): trunk, arched lid and the human's own legs."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from modellib import recipes
+from modellib.curves import Bezier
+from modellib.recipes import egg, human, luggage, parts
+
+
+def leg_names(model):
+    return [n for n in model.hierarchy()["trunk"] if n.startswith("leg_")]
+
+
+@settings(max_examples=6, deadline=None)
+@given(num_legs=st.integers(1, 12).map(lambda k: 2 * k), toes=st.integers(1, 4))
+def test_luggage_has_exactly_num_legs_disjoint_legs(num_legs, toes):
+    model = recipes.build("luggage", num_legs=num_legs, num_toes=toes)
+    names = leg_names(model)
+    assert names == [f"leg_{i}" for i in range(1, num_legs + 1)]
+    masks = np.array([model.selection(n).face_mask() for n in names])
+    assert masks.sum(axis=0).max() == 1, "legs overlap"
+    for n in names:
+        toes_of_leg = [t for t in model.selections if t.startswith(f"{n}_toe_")]
+        assert len(toes_of_leg) == toes
+    # the trunk with its legs, and the lid: two closed components of genus 0
+    assert model.num_components() == 2 and model.euler_characteristic() == 4
+    assert model.is_closed() and model.is_manifold() and model.is_consistently_oriented()
+
+
+def test_legs_are_the_humans_leg_procedure():
+    assert luggage.create_leg is parts.create_leg
+    assert human.create_leg is parts.create_leg
+    assert egg.create_leg is parts.create_leg
+
+
+def test_lid_top_lies_on_the_arch():
+    p = recipes.get("luggage").params()
+    model = recipes.build("luggage")
+    lid = model.selection("lid")
+    v = model.vertices[lid.vertex_indices()]
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    top = lo[1] + p.lid_height
+    arch = Bezier([(lo[0], top, 0), ((lo[0] + hi[0]) / 2, top + 2 * p.lid_arch, 0), (hi[0], top, 0)])
+    # the top ring of vertices: those above the lid's straight edges
+    tops = v[v[:, 1] > top - 1e-12]
+    u = (tops[:, 0] - lo[0]) / (hi[0] - lo[0])  # x is linear in u for this control polygon
+    np.testing.assert_allclose(tops[:, 1], arch(u)[:, 1], atol=1e-9)
+    assert hi[1] == pytest.approx(top + p.lid_arch)
+
+
+def test_hollow_trunk_holds_its_interior_volume():
+    p = recipes.get("luggage").params()
+    model = recipes.build("luggage", lid_arch=0.0)
+    w = p.wall_thickness
+    inner = (p.length - 2 * w) * (p.depth - 2 * w) * (p.height - w)
+    trunk = p.length * p.depth * p.height
+    lid = p.length * p.depth * p.lid_height
+    legs = model.signed_volume() - (trunk - inner) - lid
+    assert 0 < legs < 0.1 * trunk  # the rest is the legs
+
+
+def test_odd_leg_counts_are_rejected_by_name():
+    from pydantic import ValidationError
+
+    with pytest.raises(ValidationError, match="num_legs"):
+        recipes.get("luggage").params(num_legs=7)
