@@ -1,8 +1,9 @@
 """The ``procmod`` command line: list recipes, print a schema, build a model to a file.
 
 ``procmod recipes`` lists the registered recipes, ``procmod schema NAME`` prints
-a recipe's parameter JSON schema and ``procmod build NAME --set k=v -o FILE``
-writes a model in any format of `modellib.export.FORMATS`. Each subcommand is
+a recipe's parameter JSON schema, ``procmod build NAME --set k=v -o FILE``
+writes a model in any format of `modellib.export.FORMATS` and ``procmod serve``
+runs the web service. Each subcommand is
 one entry of `COMMANDS` (an ``add_arguments`` and a ``run`` function); a command
 that needs the web service imports ``service`` inside its ``run``, so the
 library never imports it. Also runnable as ``python -m modellib``.
@@ -152,6 +153,26 @@ def _format_of(output: str | None) -> str:
     return next((f.name for f in FORMATS.values() if f.extension == suffix), "glb")
 
 
+# ---- procmod serve --------------------------------------------------------------------
+
+
+def _serve_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--host", help="interface to bind (default: PROCMOD_HOST)")
+    parser.add_argument("--port", type=int, help="TCP port (default: PROCMOD_PORT)")
+    parser.add_argument("--workers", type=int, help="uvicorn workers (default: PROCMOD_WORKERS)")
+    parser.add_argument("--check", action="store_true", help="probe /healthz and exit 0 or 1")
+
+
+def _serve_run(args: argparse.Namespace) -> int:
+    from service.__main__ import main as serve  # the library itself never imports service
+
+    argv = [
+        f"--{k}={v}" for k in ("host", "port", "workers") if (v := getattr(args, k)) is not None
+    ]
+    serve([*argv, "--check"] if args.check else argv)
+    return EXIT_OK
+
+
 # ---- shared --------------------------------------------------------------------------
 
 
@@ -166,6 +187,7 @@ COMMANDS: dict[str, Command] = {
     "recipes": Command("list the registered recipes", _recipes_arguments, _recipes_run),
     "schema": Command("print a recipe's parameter JSON schema", _schema_arguments, _schema_run),
     "build": Command("build a model and write it to a file", _build_arguments, _build_run),
+    "serve": Command("run the web service (python -m service)", _serve_arguments, _serve_run),
 }
 
 

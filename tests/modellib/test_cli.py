@@ -140,3 +140,14 @@ def test_console_script_is_declared():
 
 def test_registry_is_not_empty():
     assert NAMES, "no recipe registered: the parametrised CLI tests have no cases"
+
+
+def test_serve_check_probes_the_service():
+    import subprocess
+    import sys
+
+    # nothing listens on port 1, so the health probe fails with status 1
+    done = subprocess.run(
+        [sys.executable, "-m", "modellib", "serve", "--check", "--port", "1"], timeout=60
+    )
+    assert done.returncode == 1
