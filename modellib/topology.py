@@ -51,33 +51,32 @@ class Topology:
         return grouping.prev_in_segment(self.offsets)
 
     @cached_property
-    def _edge_grouping(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def _edge_grouping(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Half-edges sorted by undirected edge key: ``(order (C,), first (E,), counts (E,))``."""
         a = self.corners
         b = self.corners[self.next_corner]
-        lo = np.minimum(a, b)
-        hi = np.maximum(a, b)
-        keys = lo * np.int64(self.num_vertices) + hi
+        keys = np.minimum(a, b) * np.int64(self.num_vertices) + np.maximum(a, b)
         order, sorted_keys = grouping.stable_argsort(keys)
         starts = np.empty(len(keys), dtype=bool)
         if len(keys):
             starts[0] = True
             np.not_equal(sorted_keys[1:], sorted_keys[:-1], out=starts[1:])
-        edge_sorted = np.cumsum(starts) - 1
-        edge_of_corner = np.empty(len(keys), dtype=np.int64)
-        edge_of_corner[order] = edge_sorted
         first = np.flatnonzero(starts)
-        counts = np.diff(np.append(first, len(keys)))
-        return edge_of_corner, order, first, counts
+        counts = np.diff(first, append=len(keys))
+        return order, first, counts
 
     @cached_property
     def edge_of_corner(self) -> np.ndarray:
         """(C,) int64 undirected edge id of half-edge c."""
-        return self._edge_grouping[0]
+        order, _, counts = self._edge_grouping
+        edge_of_corner = np.empty(len(order), dtype=np.int64)
+        edge_of_corner[order] = np.repeat(np.arange(len(counts), dtype=np.int64), counts)
+        return edge_of_corner
 
     @cached_property
     def edge_face_count(self) -> np.ndarray:
         """(E,) int64 number of half-edges (faces) on each undirected edge."""
-        return self._edge_grouping[3]
+        return self._edge_grouping[2]
 
     @property
     def num_edges(self) -> int:
@@ -86,7 +85,7 @@ class Topology:
     @cached_property
     def edges(self) -> np.ndarray:
         """(E, 2) int64 sorted vertex pairs of the undirected edges, in edge-id order."""
-        _, order, first, _ = self._edge_grouping
+        order, first, _ = self._edge_grouping
         c = order[first]
         a = self.corners[c]
         b = self.corners[self.next_corner[c]]
@@ -95,7 +94,7 @@ class Topology:
     @cached_property
     def edge_corners(self) -> np.ndarray:
         """(E, 2) int64 the first two half-edges of each edge; -1 where an edge has one."""
-        _, order, first, counts = self._edge_grouping
+        order, first, counts = self._edge_grouping
         out = np.full((len(first), 2), -1, dtype=np.int64)
         out[:, 0] = order[first]
         two = counts >= 2
@@ -105,7 +104,7 @@ class Topology:
     @cached_property
     def twin(self) -> np.ndarray:
         """(C,) int64 the opposite half-edge of c on a 2-face edge, else -1."""
-        _, order, first, counts = self._edge_grouping
+        order, first, counts = self._edge_grouping
         start = first[counts == 2]
         a, b = order[start], order[start + 1]
         twin = np.full(len(self.corners), -1, dtype=np.int64)
