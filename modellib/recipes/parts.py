@@ -398,7 +398,14 @@ def create_leg(
             f"foot_length: {foot_length:.4g} m is too short for toes of {toe_length:.4g} m "
             f"behind an ankle {hi[2] - lo[2]:.4g} m deep"
         )
-    front_faces = foot.select(facing=((0.0, 0.0, 1.0), 0.7))
+    # the ankle ring's front: faces within 45° of +z, or within wider cones where a
+    # limb grown from a curved footprint leaves its front ring tilted
+    for min_cos in (0.7, 0.4, 0.1):
+        front_faces = foot.select(z=(0.5, 1.0), facing=((0.0, 0.0, 1.0), min_cos))
+        if front_faces.num_faces:
+            break
+    else:
+        raise ParameterError(f"thickness: the ankle of {name} has no faces facing forward")
     extrude_segment(model, front_faces, (0, 0, forward), steps_for(forward, step, FOOT_RINGS))
     lo, hi = foot.bounding_box()
     top = (hi[1] - lo[1]) * np.asarray(FOOT_TOP) - 0.5 * (hi[1] - lo[1])
