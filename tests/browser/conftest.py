@@ -1,5 +1,5 @@
 """Browser test fixtures: one service and one headless Chromium for the browser tests
-(package scope, so Playwright's event loop is gone before other packages' async
+(module scope, so Playwright's event loop is gone before other modules' async
 tests run), a fresh page per test whose console is checked when the test ends.
 
 A test fails if its page leaves any console error or warning, or an uncaught
@@ -19,14 +19,14 @@ from playwright.sync_api import Browser, Page, sync_playwright
 VIEWPORT = {"width": 1280, "height": 800}
 
 
-@pytest.fixture(scope="package")
+@pytest.fixture(scope="module")
 def server() -> Iterator[str]:
     """Base URL of a ``python -m service`` on a free 127.0.0.1 port."""
     with serve() as base:
         yield base
 
 
-@pytest.fixture(scope="package")
+@pytest.fixture(scope="module")
 def browser() -> Iterator[Browser]:
     with sync_playwright() as playwright:
         browser = launch(playwright)
