@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..checks import vector3
 from ..errors import EmptySelectionError, NonManifoldError, OrientationError
 from ..grouping import sizes_to_offsets
 from ..topology import Topology
@@ -82,7 +83,7 @@ def extrude_faces(
     OrientationError
         A region edge is traversed in the same direction by both of its faces.
     """
-    d = _check_vector(vector)
+    d = vector3(vector, "vector")
     num_vertices = len(vertices)
     num_faces = len(offsets) - 1
     in_region = _region_mask(region, num_faces)
@@ -145,20 +146,6 @@ def extrude_faces(
             in_region, np.diff(offsets), twin_face, interior & (rc < t), face[boundary]
         ),
     )
-
-
-def _check_vector(vector: object) -> np.ndarray:
-    try:
-        d = np.asarray(vector, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"vector: expected a 3-vector of numbers, got {vector!r}") from None
-    if d.shape != (3,):
-        raise ValueError(f"vector: expected shape (3,), got {d.shape}")
-    if not np.all(np.isfinite(d)):
-        raise ValueError(f"vector: must be finite, got {vector!r}")
-    if not np.any(d):
-        raise ValueError("vector: must be non-zero")
-    return d
 
 
 def _region_mask(region: object, num_faces: int) -> np.ndarray:

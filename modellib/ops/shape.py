@@ -22,6 +22,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .. import grouping
+from ..checks import vector3
 from ..curves import Curve
 from ..errors import (
     CurveError,
@@ -262,25 +263,11 @@ def shape_to_curve(
     return ShapeResult(out, report)
 
 
-def _vector(value: object, name: str) -> np.ndarray:
-    try:
-        v = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise CurveError(f"{name}: expected a 3-vector of numbers, got {value!r}") from None
-    if v.shape != (3,):
-        raise CurveError(f"{name}: expected shape (3,), got {v.shape}")
-    if not np.all(np.isfinite(v)):
-        raise CurveError(f"{name}: must be finite, got {value!r}")
-    if not np.any(v):
-        raise CurveError(f"{name}: must be non-zero")
-    return v
-
-
 def _frame(projection: object, displacement: object) -> tuple[np.ndarray, np.ndarray]:
     """In-plane unit axes ê1 (displacement) and ê2 = k̂ × ê1 (height), each (3,)."""
-    k = _vector(projection, "projection")
+    k = vector3(projection, "projection", CurveError)
     k = k / np.linalg.norm(k)
-    d = _vector(displacement, "displacement")
+    d = vector3(displacement, "displacement", CurveError)
     d_plane = d - (d @ k) * k
     norm = np.linalg.norm(d_plane)
     if norm < 1e-9 * np.linalg.norm(d):
@@ -292,7 +279,7 @@ def _frame(projection: object, displacement: object) -> tuple[np.ndarray, np.nda
 def _side(side: object, e1: np.ndarray, cs: np.ndarray, centre: float, extent: float) -> float:
     """σ = ±1, the side of the region being shaped."""
     if side is not None:
-        v = _vector(side, "side")
+        v = vector3(side, "side", CurveError)
         along = float(v @ e1)
         if abs(along) <= 1e-9 * np.linalg.norm(v):
             raise CurveError("side: must not be perpendicular to displacement")
