@@ -303,14 +303,18 @@ def fig2_subdivision(g: Gallery) -> None:
     g.save("fig2_subdivision", "Fig. 2 · √2 subdivision: 0, 1 and 3 levels", panels)
 
 
-def fig4_human(g: Gallery) -> None:
-    size = (360, 520)
-    stats = g.open("human", size)
+def front_and_side(g: Gallery, recipe: str, name: str, title: str) -> None:
+    """One recipe at its defaults, from the front and the side."""
+    stats = g.open(recipe, (360, 520))
     panels = []
     for view in ("front", "side"):
         g.view(view)
         panels.append(g.capture(f"{view} · {faces(stats['faces'])}"))
-    g.save("fig4_human", "Fig. 4 · the human model, front and side", panels)
+    g.save(name, title, panels)
+
+
+def fig4_human(g: Gallery) -> None:
+    front_and_side(g, "human", "fig4_human", "Fig. 4 · the human model, front and side")
 
 
 def fig5_human_variants(g: Gallery) -> None:
@@ -334,13 +338,12 @@ def fig5_human_variants(g: Gallery) -> None:
 
 
 def fig6_egg_human(g: Gallery) -> None:
-    size = (360, 520)
-    stats = g.open("egg_human", size)
-    panels = []
-    for view in ("front", "side"):
-        g.view(view)
-        panels.append(g.capture(f"{view} · {faces(stats['faces'])}"))
-    g.save("fig6_egg_human", "Fig. 6 · the human on an egg-shaped torso, front and side", panels)
+    front_and_side(
+        g,
+        "egg_human",
+        "fig6_egg_human",
+        "Fig. 6 · the human on an egg-shaped torso, front and side",
+    )
 
 
 def fig7_luggage(g: Gallery) -> None:
