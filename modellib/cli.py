@@ -116,10 +116,12 @@ def _build_run(args: argparse.Namespace) -> int:
         model = recipe.build(params)
     except ParameterError as err:
         raise UsageError(f"invalid parameters for {recipe.name}: {err}") from None
+    canonical = recipes.canonical_params(params)
     metadata = {
         "recipe": recipe.name,
         "recipe_version": recipe.version,
-        "params": params.model_dump(mode="json"),
+        "params": canonical,
+        "key": recipes.model_key(recipe, canonical),  # the service's key for the same build
     }
     body = export(model, fmt, metadata=metadata)
     if output == "-":

@@ -10,7 +10,6 @@ and a response over precomputed headers.
 """
 
 import asyncio
-import hashlib
 import json
 import math
 import multiprocessing
@@ -24,7 +23,6 @@ from typing import Any
 from pydantic import ValidationError
 from starlette.responses import Response
 
-import modellib
 from modellib import export, recipes
 from modellib.errors import MeshTooLargeError, ParameterError
 from modellib.recipes import Recipe, RecipeParams
@@ -54,34 +52,6 @@ class BuildTimeoutError(Exception):
     def __init__(self, retry_after: int):
         super().__init__(retry_after)
         self.retry_after = retry_after
-
-
-def _normalise(value: Any) -> Any:
-    """Floats to 12 significant digits (and -0.0 to 0.0), recursively."""
-    if isinstance(value, float):
-        return float(f"{value:.12g}") + 0.0
-    if isinstance(value, dict):
-        return {k: _normalise(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_normalise(v) for v in value]
-    return value
-
-
-def canonical_params(params: RecipeParams) -> dict[str, Any]:
-    """The JSON form of validated ``params`` (defaults filled in), floats normalised."""
-    return _normalise(params.model_dump(mode="json"))
-
-
-def model_key(recipe: Recipe, canonical: dict[str, Any]) -> str:
-    """32 hex digits naming the result of ``recipe`` at ``canonical`` parameters."""
-    identity = {
-        "recipe": recipe.name,
-        "recipe_version": recipe.version,
-        "library_version": modellib.__version__,
-        "params": canonical,
-    }
-    text = json.dumps(identity, sort_keys=True, separators=(",", ":"), allow_nan=False)
-    return hashlib.blake2b(text.encode(), digest_size=16).hexdigest()
 
 
 @dataclass(frozen=True, slots=True)

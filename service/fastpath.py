@@ -22,7 +22,7 @@ from urllib.parse import parse_qs
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from modellib.export import FORMATS
-from modellib.recipes import Recipe
+from modellib.recipes import Recipe, canonical_params, model_key
 
 from .builds import (
     BY_EXTENSION,
@@ -30,8 +30,6 @@ from .builds import (
     CACHE_REVALIDATE,
     BytesResponse,
     ModelService,
-    canonical_params,
-    model_key,
     not_modified,
 )
 

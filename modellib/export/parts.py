@@ -248,12 +248,7 @@ def split_parts(
         & (corners[t] == corners[nxt[h]])  # opposite directions: consistently oriented
         & (dot >= cos_crease * length[f] * length[g])  # a zero-area face joins its neighbours
     )
-    h, t = h[smooth], t[smooth]
-    # half-edge c runs v -> w; its twin w -> v ends at v, so corner next(twin c) sits at v;
-    # a fan of corners holds at most as many corners as its vertex has
-    longest = int(np.bincount(corners).max()) if len(corners) else 0
-    a = np.concatenate([h, t])
-    fan = grouping.path_roots(len(corners), a, nxt[np.concatenate([t, h])], longest)
+    fan = _fan_roots(corners, nxt, h[smooth], t[smooth], len(vertices))
 
     roots = np.flatnonzero(fan == np.arange(len(fan)))  # (N,) one corner per fan
     root_part = face_part[face[roots]]
@@ -270,19 +265,14 @@ def split_parts(
         fallback = np.full(n, _FALLBACK_NORMAL[k])
         normals[:, k] = np.divide(sums[k], norm, out=fallback, where=norm > 0)
 
-    # triangles part by part: fan-triangulate the faces in part order, then map the
-    # corner slots of that order back to the model's corners
     face_order = _stable_order(face_part, num_parts)
-    sizes = np.diff(offsets)[face_order]
-    slots, tri_rank = fan_triangles(grouping.sizes_to_offsets(sizes))
-    shift = offsets[face_order] - (np.cumsum(sizes) - sizes)  # (F,) slot -> corner
-    tri_face = face_order[tri_rank]
+    triangles, tri_face = _part_triangles(corner_vertex, offsets, face_order)
     tri_counts = np.bincount(face_part, weights=np.diff(offsets) - 2, minlength=num_parts)
     return PartMeshes(
         positions=vertices[corners[roots[order]]],
         normals=normals,
         vertex_offsets=grouping.sizes_to_offsets(np.bincount(root_part, minlength=num_parts)),
-        triangles=corner_vertex[slots + shift[tri_rank, None]],
+        triangles=triangles,
         triangle_offsets=grouping.sizes_to_offsets(tri_counts.astype(np.int64)),
         triangle_face=tri_face,
     )
@@ -305,3 +295,87 @@ def _stable_order(keys: np.ndarray, num_keys: int) -> np.ndarray:
     """Stable argsort of small non-negative ints (radix sort on 16-bit keys)."""
     dtype = np.uint16 if num_keys <= np.iinfo(np.uint16).max + 1 else np.int64
     return np.argsort(keys.astype(dtype), kind="stable")
+
+
+#: Largest vertex valence whose fan `_fan_roots` checks by walking it.
+_WALK_VALENCE = 8
+
+
+def _fan_roots(
+    corners: np.ndarray, nxt: np.ndarray, h: np.ndarray, t: np.ndarray, num_vertices: int
+) -> np.ndarray:
+    """Root corner of the fan of each corner, fans being joined across smooth edges.
+
+    Half-edge ``c`` runs v -> w; when it is joined to its twin ``u`` (w -> v), the
+    corner ``next(u)`` at v follows ``c`` in its fan, so the fans are the disjoint
+    paths and cycles of `grouping.successor_roots`, and so are the roots. Most
+    vertices have every corner joined and a single closed fan, rooted at its
+    smallest corner: walking the fan from any corner of the vertex finds that
+    corner and checks the fan is single (it returns to its start only after
+    visiting every corner of the vertex). Only the corners of the other vertices
+    go through pointer doubling.
+
+    Parameters
+    ----------
+    corners : (C,) int64
+    nxt : (C,) int64 next corner of the same face
+    h, t : (m,) int64 the twin half-edges of each smooth edge
+    num_vertices : int
+
+    Returns
+    -------
+    (C,) int64 root corner of each corner's fan (as `grouping.successor_roots`).
+    """
+    num = len(corners)
+    every = np.arange(num, dtype=np.int64)
+    succ = every.copy()
+    succ[h] = nxt[t]
+    succ[t] = nxt[h]
+    valence = np.bincount(corners, minlength=num_vertices)
+    general = valence > _WALK_VALENCE
+    general[corners[succ == every]] = True  # an open fan (or a degenerate 1-cycle)
+    start = np.zeros(num_vertices, dtype=np.int64)
+    start[corners] = every  # any corner of each vertex
+    walked = np.flatnonzero(~general & (valence > 0))
+    first = start[walked]
+    need = valence[walked]
+    at, low, single = first, first, np.ones(len(walked), dtype=bool)
+    for step in range(1, int(need.max()) if len(walked) else 0):
+        at = succ[at]
+        low = np.minimum(low, at)
+        single &= (at != first) | (need <= step)
+    general[walked[~single]] = True
+    start[walked] = low
+    roots = start[corners]
+    sub = np.flatnonzero(general[corners])  # whole vertices, closed under succ
+    if len(sub):
+        local = np.empty(num, dtype=np.int64)
+        local[sub] = np.arange(len(sub), dtype=np.int64)
+        longest = int(valence[general].max())
+        roots[sub] = sub[grouping.successor_roots(local[succ[sub]], longest)]
+    return roots
+
+
+def _part_triangles(
+    corner_vertex: np.ndarray, offsets: np.ndarray, face_order: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Fan triangles of the faces taken in ``face_order``.
+
+    Returns
+    -------
+    triangles : (T, 3) int64 output vertices (``corner_vertex`` of the corners)
+    triangle_face : (T,) int64 source face of each triangle
+    """
+    sizes = np.diff(offsets)
+    if len(sizes) and np.all(sizes == sizes[0]):  # one face size: a (F, k) grid of corners
+        k = int(sizes[0])
+        grid = corner_vertex.reshape(-1, k)[face_order]
+        triangles = np.empty((len(sizes), k - 2, 3), dtype=np.int64)
+        triangles[:, :, 0] = grid[:, :1]
+        triangles[:, :, 1] = grid[:, 1 : k - 1]
+        triangles[:, :, 2] = grid[:, 2:]
+        return triangles.reshape(-1, 3), np.repeat(face_order, k - 2)
+    sizes = sizes[face_order]
+    slots, tri_rank = fan_triangles(grouping.sizes_to_offsets(sizes))
+    shift = offsets[face_order] - (np.cumsum(sizes) - sizes)  # (F,) slot -> corner
+    return corner_vertex[slots + shift[tri_rank, None]], face_order[tri_rank]

@@ -8,7 +8,9 @@ recipe modules are imported by name in `modellib.recipes`.
 
 from __future__ import annotations
 
+import hashlib
 import inspect
+import json
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -79,6 +81,40 @@ class Recipe:
     ) -> Model:
         """Validate the parameters and build the model."""
         return self.builder(self.params(params, **overrides))
+
+
+def _normalise(value: Any) -> Any:
+    """Floats to 12 significant digits (and -0.0 to 0.0), recursively."""
+    if isinstance(value, float):
+        return float(f"{value:.12g}") + 0.0
+    if isinstance(value, dict):
+        return {k: _normalise(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_normalise(v) for v in value]
+    return value
+
+
+def canonical_params(params: RecipeParams) -> dict[str, Any]:
+    """The JSON form of validated ``params`` (defaults filled in), floats normalised."""
+    return _normalise(params.model_dump(mode="json"))
+
+
+def model_key(recipe: Recipe, canonical: dict[str, Any]) -> str:
+    """32 hex digits naming the result of ``recipe`` at ``canonical`` parameters.
+
+    The hash of recipe name, recipe version, library version and the canonical
+    parameters: the identity of a build, used as cache key, ETag and content address.
+    """
+    from .. import __version__  # the package is fully imported by the time keys are made
+
+    identity = {
+        "recipe": recipe.name,
+        "recipe_version": recipe.version,
+        "library_version": __version__,
+        "params": canonical,
+    }
+    text = json.dumps(identity, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return hashlib.blake2b(text.encode(), digest_size=16).hexdigest()
 
 
 _REGISTRY: dict[str, Recipe] = {}

@@ -12,15 +12,15 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Body, Request, Response
 from pydantic import BaseModel, ConfigDict, Field, create_model
 
-from modellib.recipes import Recipe, RecipeParams, UnknownRecipeError
-
-from ..builds import (
-    CACHE_REVALIDATE,
-    MODEL_RESPONSES,
+from modellib.recipes import (
+    Recipe,
+    RecipeParams,
+    UnknownRecipeError,
     canonical_params,
     model_key,
-    not_modified,
 )
+
+from ..builds import CACHE_REVALIDATE, MODEL_RESPONSES, not_modified
 from ..deps import FormatQuery, resolve_format, service
 from ..errors import ERRORS, Error
 

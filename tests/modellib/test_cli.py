@@ -58,7 +58,10 @@ def test_build_writes_a_glb_with_the_set_values(tmp_path, capsys, name):
     doc = glb_json(out.read_bytes())
     extras = doc["asset"]["extras"]
     assert extras["recipe"] == name and extras["recipe_version"] == recipe.version
-    assert extras["params"] == recipe.params({field: value}).model_dump(mode="json")
+    canonical = recipes.canonical_params(recipe.params({field: value}))
+    assert extras["params"] == canonical
+    # the key the service would give the same build
+    assert extras["key"] == recipes.model_key(recipe, canonical)
     assert doc["nodes"][0]["name"] == (name if name not in recipe.build().selections else "all")
     assert str(out) in capsys.readouterr().err
 
@@ -70,10 +73,13 @@ def test_format_flag_and_extension(tmp_path, monkeypatch, fmt):
     assert cli.main(["build", name, "-f", fmt]) == 0  # default name from the recipe
     written = tmp_path / f"{name}{FORMATS[fmt].extension}"
     model = recipes.build(name)
+    recipe = recipes.get(name)
+    canonical = recipes.canonical_params(recipe.params())
     meta = {
         "recipe": name,
-        "recipe_version": recipes.get(name).version,
-        "params": recipes.get(name).params().model_dump(mode="json"),
+        "recipe_version": recipe.version,
+        "params": canonical,
+        "key": recipes.model_key(recipe, canonical),
     }
     assert written.read_bytes() == FORMATS[fmt].writer(model, metadata=meta)
     # without -f the output's extension picks the format

@@ -43,7 +43,9 @@ def test_lid_top_lies_on_the_arch():
     v = model.vertices[lid.vertex_indices()]
     lo, hi = v.min(axis=0), v.max(axis=0)
     top = lo[1] + p.lid_height
-    arch = Bezier([(lo[0], top, 0), ((lo[0] + hi[0]) / 2, top + 2 * p.lid_arch, 0), (hi[0], top, 0)])
+    arch = Bezier(
+        [(lo[0], top, 0), ((lo[0] + hi[0]) / 2, top + 2 * p.lid_arch, 0), (hi[0], top, 0)]
+    )
     # the top ring of vertices: those above the lid's straight edges
     tops = v[v[:, 1] > top - 1e-12]
     u = (tops[:, 0] - lo[0]) / (hi[0] - lo[0])  # x is linear in u for this control polygon

@@ -15,7 +15,7 @@ import trimesh
 
 from modellib import recipes
 from modellib.export import FORMATS
-from service.builds import canonical_params, model_key
+from modellib.recipes import canonical_params, model_key
 
 pytestmark = pytest.mark.anyio
 

@@ -6,7 +6,7 @@ from hypothesis import strategies as st
 
 import modellib
 from modellib import recipes
-from service.builds import canonical_params, model_key
+from modellib.recipes import canonical_params, model_key
 
 
 def key_of(recipe, **values) -> str:
