@@ -71,7 +71,9 @@ def stable_argsort(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     index_bits = max(int(n - 1).bit_length(), 1)
     key_bits = int(keys.max()).bit_length() if n else 0
     if n and keys.min() >= 0 and key_bits + index_bits <= 63:
-        packed = np.sort((keys << index_bits) | np.arange(n, dtype=np.int64))
+        packed = keys << index_bits
+        packed |= np.arange(n, dtype=np.int64)
+        packed.sort()
         return packed & ((1 << index_bits) - 1), packed >> index_bits
     order = np.argsort(keys, kind="stable")
     return order, keys[order]

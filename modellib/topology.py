@@ -55,7 +55,9 @@ class Topology:
         """Half-edges sorted by undirected edge key: ``(order (C,), first (E,), counts (E,))``."""
         a = self.corners
         b = self.corners[self.next_corner]
-        keys = np.minimum(a, b) * np.int64(self.num_vertices) + np.maximum(a, b)
+        keys = np.minimum(a, b)
+        keys *= np.int64(self.num_vertices)
+        keys += np.maximum(a, b, out=b)
         order, sorted_keys = grouping.stable_argsort(keys)
         starts = np.empty(len(keys), dtype=bool)
         if len(keys):
@@ -102,11 +104,16 @@ class Topology:
         return out
 
     @cached_property
-    def twin(self) -> np.ndarray:
-        """(C,) int64 the opposite half-edge of c on a 2-face edge, else -1."""
+    def twin_pairs(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(a, b)`` (m,) int64 each: the two half-edges of every 2-face edge, in edge order."""
         order, first, counts = self._edge_grouping
         start = first[counts == 2]
-        a, b = order[start], order[start + 1]
+        return order[start], order[start + 1]
+
+    @cached_property
+    def twin(self) -> np.ndarray:
+        """(C,) int64 the opposite half-edge of c on a 2-face edge, else -1."""
+        a, b = self.twin_pairs
         twin = np.full(len(self.corners), -1, dtype=np.int64)
         twin[a] = b
         twin[b] = a
@@ -227,12 +234,42 @@ class Topology:
 
 def face_area_vectors(vertices: np.ndarray, corners: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     """Newell area vectors (F, 3): direction = outward normal, length = area (planar faces)."""
+    sizes = np.diff(offsets)
+    if len(sizes) and 3 <= sizes[0] <= _UNIFORM_SIZE and np.all(sizes == sizes[0]):
+        return _uniform_area_vectors(vertices, corners.reshape(len(sizes), int(sizes[0])))
     nxt = grouping.next_in_segment(offsets)
     cols = [vertices[:, i][corners] for i in range(3)]
+    after = [col[nxt] for col in cols]
     out = np.empty((len(offsets) - 1, 3))
+    term, other = np.empty(len(corners)), np.empty(len(corners))
     for i in range(3):  # component i of sum(p x q), one contiguous column at a time
+        j, k = (i + 1) % 3, (i + 2) % 3
+        np.multiply(cols[j], after[k], out=term)
+        term -= np.multiply(cols[k], after[j], out=other)
+        out[:, i] = grouping.segment_sum(term, offsets)
+    return 0.5 * out
+
+
+#: Largest face size `face_area_vectors` sums column by column on a (F, k) grid.
+_UNIFORM_SIZE = 8
+
+
+def _uniform_area_vectors(vertices: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """`face_area_vectors` of faces of one size k: ``grid`` (F, k) their corners' vertices.
+
+    Adds the k terms of each face in the order ``segment_sum`` does (the first,
+    then the rest in sequence), so the two paths agree to the last bit.
+    """
+    k = grid.shape[1]
+    cols = [[vertices[:, i][grid[:, j]] for j in range(k)] for i in range(3)]  # (3, k) of (F,)
+    out = np.empty((len(grid), 3))
+    for i in range(3):
         a, b = cols[(i + 1) % 3], cols[(i + 2) % 3]
-        out[:, i] = grouping.segment_sum(a * b[nxt] - b * a[nxt], offsets)
+        terms = [a[j] * b[(j + 1) % k] - b[j] * a[(j + 1) % k] for j in range(k)]
+        rest = terms[1]
+        for term in terms[2:]:
+            rest += term
+        out[:, i] = terms[0] + rest
     return 0.5 * out
 
 

@@ -239,15 +239,17 @@ def split_parts(
     nxt = topo.next_corner
 
     # one test per 2-face edge (half-edges h and t), then a link in each direction
-    pairs = topo.edge_corners[topo.edge_face_count == 2]
-    h, t = pairs[:, 0], pairs[:, 1]
+    h, t = topo.twin_pairs
     f, g = face[h], face[t]
-    dot = area[0][f] * area[0][g] + area[1][f] * area[1][g] + area[2][f] * area[2][g]
-    smooth = (
-        (face_part[f] == face_part[g])
-        & (corners[t] == corners[nxt[h]])  # opposite directions: consistently oriented
-        & (dot >= cos_crease * length[f] * length[g])  # a zero-area face joins its neighbours
-    )
+    dot = area[0][f] * area[0][g]
+    for k in (1, 2):
+        dot += area[k][f] * area[k][g]
+    bound = length[f]
+    bound *= length[g]
+    bound *= cos_crease
+    smooth = dot >= bound  # a zero-area face joins its neighbours
+    smooth &= face_part[f] == face_part[g]
+    smooth &= corners[t] == corners[nxt[h]]  # opposite directions: consistently oriented
     fan = _fan_roots(corners, nxt, h[smooth], t[smooth], len(vertices))
 
     roots = np.flatnonzero(fan == np.arange(len(fan)))  # (N,) one corner per fan
@@ -258,7 +260,11 @@ def split_parts(
     corner_vertex = vertex_of_root[fan]  # (C,) output vertex of each corner
 
     n = len(order)
-    sums = [np.bincount(corner_vertex, weights=area[k][face], minlength=n) for k in range(3)]
+    weights = np.empty(len(corners))  # one buffer for the three columns
+    sums = [
+        np.bincount(corner_vertex, weights=np.take(area[k], face, out=weights), minlength=n)
+        for k in range(3)
+    ]
     norm = np.sqrt(sums[0] * sums[0] + sums[1] * sums[1] + sums[2] * sums[2])
     normals = np.empty((n, 3))
     for k in range(3):
@@ -327,15 +333,16 @@ def _fan_roots(
     (C,) int64 root corner of each corner's fan (as `grouping.successor_roots`).
     """
     num = len(corners)
-    every = np.arange(num, dtype=np.int64)
-    succ = every.copy()
+    succ = np.arange(num, dtype=np.int64)
+    start = np.zeros(num_vertices, dtype=np.int64)
+    start[corners] = succ  # any corner of each vertex
+    linked = np.zeros(num, dtype=bool)
+    linked[h] = linked[t] = True
     succ[h] = nxt[t]
     succ[t] = nxt[h]
     valence = np.bincount(corners, minlength=num_vertices)
     general = valence > _WALK_VALENCE
-    general[corners[succ == every]] = True  # an open fan (or a degenerate 1-cycle)
-    start = np.zeros(num_vertices, dtype=np.int64)
-    start[corners] = every  # any corner of each vertex
+    general[corners[~linked]] = True  # an open fan
     walked = np.flatnonzero(~general & (valence > 0))
     first = start[walked]
     need = valence[walked]

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from modellib import Model, grouping
+from modellib import Faces, Model, grouping
 from modellib.errors import ExportError
 from modellib.export import assign_parts, split_parts
 from modellib.export.parts import part_meshes, root_name
@@ -248,3 +248,35 @@ def test_path_roots_partitions_links_into_paths_and_cycles(data, n):
         roots[:, None] == roots[None, :], reference[:, None] == reference[None, :]
     )
     assert np.array_equal(roots[roots], roots)  # a root is its own root
+
+
+def test_pinched_vertex_keeps_one_vertex_per_fan():
+    # two smooth boxes touching at one corner: that vertex is two closed fans
+    a = Model.box()
+    pinch = int(np.flatnonzero(np.all(a.vertices == 0.5, axis=1))[0])
+    other = int(np.flatnonzero(np.all(a.vertices == -0.5, axis=1))[0])
+    b_ids = np.arange(8) + 8
+    b_ids[other] = pinch
+    vertices = np.concatenate([a.vertices, a.vertices + 1.0])
+    corners = np.concatenate([a.corners, b_ids[a.corners]])
+    offsets = np.concatenate([a.offsets, a.offsets[1:] + a.offsets[-1]])
+    meshes = split_parts(vertices, corners, offsets, np.zeros(12, dtype=np.int64), 1, 180.0)
+    assert len(meshes.positions) == 16
+    at_pinch = np.flatnonzero(np.all(meshes.positions == 0.5, axis=1))
+    normals = meshes.normals[at_pinch]
+    np.testing.assert_allclose(np.sort(normals.sum(axis=1)), [-(3**0.5), 3**0.5])
+
+
+@pytest.mark.parametrize("n", [5, 12, 40])
+def test_bipyramid_apexes_are_single_fans(n):
+    # apex valence n, on both sides of the walk limit; every dihedral is below 40 degrees
+    ring = np.stack([np.cos(2 * np.pi * np.arange(n) / n), np.sin(2 * np.pi * np.arange(n) / n)])
+    vertices = np.concatenate([np.c_[ring.T, np.zeros(n)], [[0, 0, 0.2], [0, 0, -0.2]]])
+    i, j = np.arange(n), (np.arange(n) + 1) % n
+    tris = np.concatenate([np.c_[i, j, np.full(n, n)], np.c_[j, i, np.full(n, n + 1)]])
+    m = Model.from_arrays(vertices, Faces(tris.ravel(), np.arange(0, 6 * n + 1, 3)))
+    meshes = part_meshes(m, assign_parts(m))
+    for apex, z in ((n, 1.0), (n + 1, -1.0)):
+        here = np.flatnonzero(np.all(meshes.positions == vertices[apex], axis=1))
+        assert len(here) == 1
+        np.testing.assert_allclose(meshes.normals[here[0]], [0, 0, z], atol=1e-12)
