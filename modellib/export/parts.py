@@ -236,30 +236,16 @@ def split_parts(
     area = np.ascontiguousarray(face_area_vectors(vertices, corners, offsets).T)
     length = np.sqrt(area[0] * area[0] + area[1] * area[1] + area[2] * area[2])
     face = topo.face_of_corner
-    nxt = topo.next_corner
+    fan = _fan_roots(
+        corners,
+        topo.next_corner,
+        *_smooth_links(topo, corners, area, length, face_part, cos_crease),
+        len(vertices),
+    )
+    corner_vertex, roots, root_part = _number_fans(fan, face, face_part, num_parts)
+    del fan  # (C,): drop it before the per-corner work below
 
-    # one test per 2-face edge (half-edges h and t), then a link in each direction
-    h, t = topo.twin_pairs
-    f, g = face[h], face[t]
-    dot = area[0][f] * area[0][g]
-    for k in (1, 2):
-        dot += area[k][f] * area[k][g]
-    bound = length[f]
-    bound *= length[g]
-    bound *= cos_crease
-    smooth = dot >= bound  # a zero-area face joins its neighbours
-    smooth &= face_part[f] == face_part[g]
-    smooth &= corners[t] == corners[nxt[h]]  # opposite directions: consistently oriented
-    fan = _fan_roots(corners, nxt, h[smooth], t[smooth], len(vertices))
-
-    roots = np.flatnonzero(fan == np.arange(len(fan)))  # (N,) one corner per fan
-    root_part = face_part[face[roots]]
-    order = _stable_order(root_part, num_parts)
-    vertex_of_root = np.empty(len(fan), dtype=np.int64)
-    vertex_of_root[roots[order]] = np.arange(len(order), dtype=np.int64)
-    corner_vertex = vertex_of_root[fan]  # (C,) output vertex of each corner
-
-    n = len(order)
+    n = len(roots)
     weights = np.empty(len(corners))  # one buffer for the three columns
     sums = [
         np.bincount(corner_vertex, weights=np.take(area[k], face, out=weights), minlength=n)
@@ -275,7 +261,7 @@ def split_parts(
     triangles, tri_face = _part_triangles(corner_vertex, offsets, face_order)
     tri_counts = np.bincount(face_part, weights=np.diff(offsets) - 2, minlength=num_parts)
     return PartMeshes(
-        positions=vertices[corners[roots[order]]],
+        positions=vertices[corners[roots]],
         normals=normals,
         vertex_offsets=grouping.sizes_to_offsets(np.bincount(root_part, minlength=num_parts)),
         triangles=triangles,
@@ -301,6 +287,59 @@ def _stable_order(keys: np.ndarray, num_keys: int) -> np.ndarray:
     """Stable argsort of small non-negative ints (radix sort on 16-bit keys)."""
     dtype = np.uint16 if num_keys <= np.iinfo(np.uint16).max + 1 else np.int64
     return np.argsort(keys.astype(dtype), kind="stable")
+
+
+def _smooth_links(
+    topo: Topology,
+    corners: np.ndarray,
+    area: np.ndarray,
+    length: np.ndarray,
+    face_part: np.ndarray,
+    cos_crease: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The twin half-edges ``(h, t)`` (m,) int64 of the edges the crease split keeps smooth.
+
+    An edge is smooth when its two faces lie in the same part, traverse it in
+    opposite directions and have area vectors (``area`` (3, F), ``length`` (F,))
+    less than the crease angle apart; a zero-area face joins its neighbours.
+    """
+    h, t = topo.twin_pairs
+    f, g = topo.face_of_corner[h], topo.face_of_corner[t]
+    dot = area[0][f] * area[0][g]
+    for k in (1, 2):
+        dot += area[k][f] * area[k][g]
+    bound = length[f]
+    bound *= length[g]
+    bound *= cos_crease
+    smooth = dot >= bound
+    smooth &= face_part[f] == face_part[g]
+    smooth &= corners[t] == corners[topo.next_corner[h]]  # consistently oriented
+    return h[smooth], t[smooth]
+
+
+def _number_fans(
+    fan: np.ndarray, face: np.ndarray, face_part: np.ndarray, num_parts: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Number the fans part by part, in the order of their root corners.
+
+    Parameters
+    ----------
+    fan : (C,) int64 root corner of each corner's fan
+    face : (C,) int64 face of each corner
+    face_part : (F,) int64 part of each face
+
+    Returns
+    -------
+    corner_vertex : (C,) int64 output vertex of each corner
+    roots : (N,) int64 root corner of each output vertex
+    root_part : (N,) int64 part of each output vertex, ascending
+    """
+    roots = np.flatnonzero(fan == np.arange(len(fan)))  # (N,) one corner per fan
+    order = _stable_order(face_part[face[roots]], num_parts)
+    roots = roots[order]
+    vertex_of_root = np.empty(len(fan), dtype=np.int64)
+    vertex_of_root[roots] = np.arange(len(roots), dtype=np.int64)
+    return vertex_of_root[fan], roots, face_part[face[roots]]
 
 
 #: Largest vertex valence whose fan `_fan_roots` checks by walking it.
