@@ -415,12 +415,10 @@ def _part_triangles(
     sizes = np.diff(offsets)
     if len(sizes) and np.all(sizes == sizes[0]):  # one face size: a (F, k) grid of corners
         k = int(sizes[0])
-        grid = corner_vertex.reshape(-1, k)[face_order]
-        triangles = np.empty((len(sizes), k - 2, 3), dtype=np.int64)
-        triangles[:, :, 0] = grid[:, :1]
-        triangles[:, :, 1] = grid[:, 1 : k - 1]
-        triangles[:, :, 2] = grid[:, 2:]
-        return triangles.reshape(-1, 3), np.repeat(face_order, k - 2)
+        grid = np.take(corner_vertex.reshape(-1, k), face_order, axis=0)
+        fan = np.arange(1, k - 1)
+        slots = np.stack([np.zeros_like(fan), fan, fan + 1], axis=1).ravel()  # (3 (k - 2),)
+        return np.take(grid, slots, axis=1).reshape(-1, 3), np.repeat(face_order, k - 2)
     sizes = sizes[face_order]
     slots, tri_rank = fan_triangles(grouping.sizes_to_offsets(sizes))
     shift = offsets[face_order] - (np.cumsum(sizes) - sizes)  # (F,) slot -> corner
