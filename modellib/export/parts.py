@@ -245,18 +245,7 @@ def split_parts(
     corner_vertex, roots, root_part = _number_fans(fan, face, face_part, num_parts)
     del fan  # (C,): drop it before the per-corner work below
 
-    n = len(roots)
-    weights = np.empty(len(corners))  # one buffer for the three columns
-    sums = [
-        np.bincount(corner_vertex, weights=np.take(area[k], face, out=weights), minlength=n)
-        for k in range(3)
-    ]
-    norm = np.sqrt(sums[0] * sums[0] + sums[1] * sums[1] + sums[2] * sums[2])
-    normals = np.empty((n, 3))
-    for k in range(3):
-        fallback = np.full(n, _FALLBACK_NORMAL[k])
-        normals[:, k] = np.divide(sums[k], norm, out=fallback, where=norm > 0)
-
+    normals = _fan_normals(corner_vertex, face, area, len(roots))
     face_order = _stable_order(face_part, num_parts)
     triangles, tri_face = _part_triangles(corner_vertex, offsets, face_order)
     tri_counts = np.bincount(face_part, weights=np.diff(offsets) - 2, minlength=num_parts)
@@ -340,6 +329,27 @@ def _number_fans(
     vertex_of_root = np.empty(len(fan), dtype=np.int64)
     vertex_of_root[roots] = np.arange(len(roots), dtype=np.int64)
     return vertex_of_root[fan], roots, face_part[face[roots]]
+
+
+def _fan_normals(
+    corner_vertex: np.ndarray, face: np.ndarray, area: np.ndarray, n: int
+) -> np.ndarray:
+    """Unit sums (n, 3) of the area vectors ``area`` (3, F) of each output vertex's corners.
+
+    ``corner_vertex`` and ``face`` (C,) int64 give each corner's output vertex and
+    face; a vertex whose faces all have zero area gets ``_FALLBACK_NORMAL``.
+    """
+    weights = np.empty(len(face))  # one buffer for the three columns
+    sums = [
+        np.bincount(corner_vertex, weights=np.take(area[k], face, out=weights), minlength=n)
+        for k in range(3)
+    ]
+    norm = np.sqrt(sums[0] * sums[0] + sums[1] * sums[1] + sums[2] * sums[2])
+    normals = np.empty((n, 3))
+    for k in range(3):
+        fallback = np.full(n, _FALLBACK_NORMAL[k])
+        normals[:, k] = np.divide(sums[k], norm, out=fallback, where=norm > 0)
+    return normals
 
 
 #: Largest vertex valence whose fan `_fan_roots` checks by walking it.
