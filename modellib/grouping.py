@@ -74,7 +74,9 @@ def stable_argsort(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         packed = keys << index_bits
         packed |= np.arange(n, dtype=np.int64)
         packed.sort()
-        return packed & ((1 << index_bits) - 1), packed >> index_bits
+        order = packed & ((1 << index_bits) - 1)
+        packed >>= index_bits
+        return order, packed
     order = np.argsort(keys, kind="stable")
     return order, keys[order]
 

@@ -58,6 +58,7 @@ class Topology:
         keys = np.minimum(a, b)
         keys *= np.int64(self.num_vertices)
         keys += np.maximum(a, b, out=b)
+        del b  # (C,): free before the sort's own buffers
         order, sorted_keys = grouping.stable_argsort(keys)
         starts = np.empty(len(keys), dtype=bool)
         if len(keys):
