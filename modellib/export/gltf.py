@@ -182,8 +182,9 @@ def _build(parts: Parts, meshes: PartMeshes) -> tuple[gl.GLTF2, np.ndarray]:
                     componentType=gl.FLOAT,
                     count=v1 - v0,
                     type=gl.VEC3,
-                    min=[float(x) for x in part_positions.min(axis=0)],
-                    max=[float(x) for x in part_positions.max(axis=0)],
+                    # per column: an axis-0 reduction of (n, 3) float32 is several times slower
+                    min=[float(part_positions[:, k].min()) for k in range(3)],
+                    max=[float(part_positions[:, k].max()) for k in range(3)],
                 ),
                 gl.Accessor(
                     bufferView=first + 1, componentType=gl.FLOAT, count=v1 - v0, type=gl.VEC3

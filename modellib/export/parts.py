@@ -323,7 +323,9 @@ def _number_fans(
     roots : (N,) int64 root corner of each output vertex
     root_part : (N,) int64 part of each output vertex, ascending
     """
-    roots = np.flatnonzero(fan == np.arange(len(fan)))  # (N,) one corner per fan
+    is_root = np.zeros(len(fan), dtype=bool)
+    is_root[fan] = True  # a fan's root is its own root
+    roots = np.flatnonzero(is_root)  # (N,) one corner per fan
     order = _stable_order(face_part[face[roots]], num_parts)
     roots = roots[order]
     vertex_of_root = np.empty(len(fan), dtype=np.int64)
