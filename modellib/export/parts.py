@@ -297,9 +297,8 @@ def _smooth_links(
     dot = area[0][f] * area[0][g]
     for k in (1, 2):
         dot += area[k][f] * area[k][g]
-    bound = length[f]
+    bound = (cos_crease * length)[f]
     bound *= length[g]
-    bound *= cos_crease
     smooth = dot >= bound
     smooth &= face_part[f] == face_part[g]
     smooth &= corners[t] == corners[topo.next_corner[h]]  # consistently oriented
