@@ -337,7 +337,8 @@ class Model:
         if name is not None:
             check_name(name, self._named)
         bit = self._allocate_bit()
-        self._labels[mask, bit // _WORD] |= np.uint64(1 << (bit % _WORD))
+        faces = np.flatnonzero(mask) if mask.dtype == bool else mask  # indices scatter faster
+        self._labels[faces, bit // _WORD] |= np.uint64(1 << (bit % _WORD))
         sel = cls(self, bit, name, parent)
         if name is not None:
             self._named[name] = sel

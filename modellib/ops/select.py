@@ -58,7 +58,7 @@ def bounding_box(
         raise EmptySelectionError("selection has no faces, so its bounding box is undefined")
     vmask = np.zeros(len(vertices), dtype=bool)
     vmask[used] = True
-    pts = np.compress(vmask, vertices, axis=0)
+    pts = vertices if vmask.all() else np.compress(vmask, vertices, axis=0)
     # per-column reductions are several times faster than min(axis=0) on (n, 3)
     lo = np.array([pts[:, i].min() for i in range(3)])
     hi = np.array([pts[:, i].max() for i in range(3)])
