@@ -82,8 +82,12 @@ def run(quick: bool = False) -> list[dict]:
                 spread=warm.spread,
                 peer=peer_name,
                 peer_figure=peer_rate,
-                target=">= 4 M faces/s at 1M" if at_target else "",
-                met=(out_faces / warm.median >= TARGET) if at_target else None,
+                target=">= 4 M faces/s and faster than the peer at 1M" if at_target else "",
+                met=(
+                    out_faces / warm.median >= TARGET and out_faces / warm.median / 1e6 > peer_rate
+                )
+                if at_target
+                else None,
             ),
             row(
                 f"sqrt2 step s=1, topology built in the call, {label}",
