@@ -42,3 +42,23 @@ def test_readme_library_examples_run():
     assert len(blocks) == 2
     for block in blocks:
         exec(compile(block, str(README), "exec"), {})
+
+
+def test_readme_settings_table_matches_the_settings():
+    from service.config import Settings
+
+    rows = re.findall(r"^\| `PROCMOD_(\w+)` \| (.+?) \|", README.read_text(), re.M)
+    assert rows, "the README lists the settings"
+    fields = Settings.model_fields
+    for name, default in rows:
+        field = fields[name.lower()]
+        expected = field.default if field.default_factory is None else field.default_factory()
+        shown = default.strip("`")
+        if expected == []:
+            assert shown == "(none)"
+        elif isinstance(expected, (int, float)):
+            assert type(expected)(shown) == expected, name
+        else:
+            assert shown == str(expected), name
+    listed = {name.lower() for name, _ in rows}
+    assert listed == set(fields) - {"static_dir"}, "every setting but the viewer path is listed"
