@@ -15,6 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
 from scipy.spatial import cKDTree
+from solids import check_parts
 
 from modellib import Model, recipes
 from modellib.errors import EmptySelectionError, ParameterError, ThresholdNotReachedError
@@ -53,15 +54,6 @@ def human_hierarchy(num_toes: int) -> dict:
     return {"torso": {"neck": {"head": {}}, **arms, **legs}}
 
 
-def assert_nested(model: Model) -> None:
-    for name, sel in model.selections.items():
-        mask = sel.face_mask()
-        assert mask.any(), name
-        parent = model.named_parent(sel)
-        if parent is not None:
-            assert not np.any(mask & ~parent.face_mask()), f"{name} ⊄ {parent.name}"
-
-
 # ---- the human -------------------------------------------------------------------------
 
 
@@ -85,7 +77,7 @@ def test_default_human_has_the_named_tree_and_is_one_solid():
     model = human()
     assert model.hierarchy() == human_hierarchy(5)
     assert_one_closed_solid(model)
-    assert_nested(model)
+    check_parts(model)
     lo, hi = model.vertices.min(axis=0), model.vertices.max(axis=0)
     assert lo[1] == 0.0 and lo[0] == pytest.approx(-hi[0], abs=1e-12)
 
@@ -95,7 +87,7 @@ def test_default_human_has_the_named_tree_and_is_one_solid():
 def test_drawn_humans_are_symmetric_solids_of_the_asked_height(values):
     model = human(**values)
     assert_one_closed_solid(model)
-    assert_nested(model)
+    check_parts(model)
     assert model.hierarchy() == human_hierarchy(values["num_toes"])
     assert mirror_error(model) < 1e-9
     lo, hi = model.vertices.min(axis=0), model.vertices.max(axis=0)
@@ -230,7 +222,7 @@ def test_invalid_parameters_raise_errors_naming_the_field(values, field):
 def test_egg_human_has_limbs_but_no_head_and_no_torso_shaping():
     model = recipes.build("egg_human")
     assert_one_closed_solid(model)
-    assert_nested(model)
+    check_parts(model)
     tree = model.hierarchy()
     assert set(tree) == {"egg"}
     assert set(tree["egg"]) == {"left_arm", "right_arm", "left_leg", "right_leg"}
@@ -259,7 +251,7 @@ def test_drawn_egg_humans_are_symmetric_solids(taper, levels, num_toes, smooth_l
         "egg_human", taper=taper, levels=levels, num_toes=num_toes, smooth_levels=smooth_levels
     )
     assert_one_closed_solid(model)
-    assert_nested(model)
+    check_parts(model)
     assert mirror_error(model) < 1e-9
 
 
@@ -316,7 +308,7 @@ def test_create_leg_grows_a_named_leg_from_any_footprint():
         "base": {"leg_1": {"leg_1_shin": {"leg_1_foot": {f"leg_1_toe_{i}": {} for i in (1, 2, 3)}}}}
     }
     assert_one_closed_solid(model)
-    assert_nested(model)
+    check_parts(model)
     lo, hi = leg.bounding_box()
     assert lo[1] == pytest.approx(0.05) and hi[1] == pytest.approx(0.5)
     foot_lo, foot_hi = model.selection("leg_1_foot").bounding_box()
