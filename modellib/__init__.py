@@ -6,12 +6,11 @@ subdivision, scripted through `Model`.
 """
 
 from . import curves, export, recipes
+from ._version import __version__
 from .errors import ProcModelError
 from .model import Extrusion, Faces, Model
 from .recipes import build
 from .selection import Selection
-
-__version__ = "0.1.0"
 
 __all__ = [
     "Extrusion",

@@ -75,7 +75,19 @@ class MeshTooLargeError(SubdivisionError, ValueError):
 
 
 class ParameterError(ProcModelError, ValueError):
-    """A recipe parameter is out of range or inconsistent with another."""
+    """A recipe parameter is out of range or inconsistent with another.
+
+    ``param`` names the parameter (a field of the recipe's ``Params``), so callers
+    can point at it without parsing the message, which reads ``"param: reason"``.
+    """
+
+    def __init__(self, param: str, reason: str):
+        super().__init__(f"{param}: {reason}")
+        self.param = param
+        self.reason = reason
+
+    def __reduce__(self):  # keep (param, reason) across process pools
+        return type(self), (self.param, self.reason)
 
 
 class ExportError(ProcModelError, ValueError):

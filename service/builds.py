@@ -347,6 +347,5 @@ class ModelService:
         except MeshTooLargeError as error:
             raise RejectedParamsError((), str(error), "face_budget") from None
         except ParameterError as error:
-            name, _, _ = str(error).partition(":")
-            loc = (name,) if name in recipe.Params.model_fields else ()
+            loc = (error.param,) if error.param in recipe.Params.model_fields else ()
             raise RejectedParamsError(loc, str(error), "parameter") from None

@@ -14,8 +14,7 @@ import re
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
-import modellib
-
+from .._version import __version__
 from .parts import CREASE_ANGLE, assign_parts, check_metadata, part_meshes, root_name
 
 if TYPE_CHECKING:
@@ -47,7 +46,7 @@ def to_obj(
             vertices=positions, faces=triangles, vertex_normals=normals, process=False
         )
         scene.add_geometry(mesh, geom_name=name, node_name=name)
-    header = f"procmod {modellib.__version__}"
+    header = f"procmod {__version__}"
     if extras is not None:
         header += " " + json.dumps(extras, separators=(",", ":"))
     text = export_obj(scene, include_normals=True, include_color=False, header=header)

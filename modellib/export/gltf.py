@@ -29,8 +29,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pygltflib as gl
 
-import modellib
-
+from .._version import __version__
 from .parts import (
     CREASE_ANGLE,
     PartMeshes,
@@ -150,7 +149,7 @@ def _build(parts: Parts, meshes: PartMeshes) -> tuple[gl.GLTF2, np.ndarray]:
     blob[12 * n : 24 * n].view(np.float32).reshape(n, 3)[:] = meshes.normals
 
     gltf = gl.GLTF2(
-        asset=gl.Asset(version="2.0", generator=f"procmod {modellib.__version__}"),
+        asset=gl.Asset(version="2.0", generator=f"procmod {__version__}"),
         scene=0,
         scenes=[gl.Scene(nodes=[0])],
     )

@@ -286,7 +286,7 @@ def create_arm(
     ``prefix`` defaults to ``side + "_"``.
     """
     if side not in ("left", "right"):
-        raise ParameterError(f"side: expected 'left' or 'right', got {side!r}")
+        raise ParameterError("side", f"expected 'left' or 'right', got {side!r}")
     p = f"{side}_" if prefix is None else prefix
     out = 1.0 if side == "left" else -1.0
     cap = footprint
@@ -369,9 +369,9 @@ def create_leg(
         ("toe_length", toe_length),
     ):
         if not (math.isfinite(value) and value > 0):
-            raise ParameterError(f"{label}: must be a positive length, got {value!r}")
+            raise ParameterError(label, f"must be a positive length, got {value!r}")
     if side not in (None, "left", "right"):
-        raise ParameterError(f"side: expected 'left', 'right' or None, got {side!r}")
+        raise ParameterError("side", f"expected 'left', 'right' or None, got {side!r}")
     p = f"{name}_" if prefix is None else prefix
     shin_name, foot_name = p + "shin", p + "foot"
     down = (0.0, -1.0, 0.0)
@@ -395,8 +395,9 @@ def create_leg(
     forward = foot_length - toe_length - (hi[2] - lo[2])
     if forward <= 0:
         raise ParameterError(
-            f"foot_length: {foot_length:.4g} m is too short for toes of {toe_length:.4g} m "
-            f"behind an ankle {hi[2] - lo[2]:.4g} m deep"
+            "foot_length",
+            f"{foot_length:.4g} m is too short for toes of {toe_length:.4g} m "
+            f"behind an ankle {hi[2] - lo[2]:.4g} m deep",
         )
     # the ankle ring's front: faces within 45° of +z, or within wider cones where a
     # limb grown from a curved footprint leaves its front ring tilted
@@ -405,7 +406,7 @@ def create_leg(
         if front_faces.num_faces:
             break
     else:
-        raise ParameterError(f"thickness: the ankle of {name} has no faces facing forward")
+        raise ParameterError("thickness", f"the ankle of {name} has no faces facing forward")
     extrude_segment(model, front_faces, (0, 0, forward), steps_for(forward, step, FOOT_RINGS))
     lo, hi = foot.bounding_box()
     top = (hi[1] - lo[1]) * np.asarray(FOOT_TOP) - 0.5 * (hi[1] - lo[1])
@@ -488,9 +489,9 @@ def foot_model(
     list of the named toe selections, each a child of ``foot``.
     """
     if isinstance(num_toes, bool) or not isinstance(num_toes, int) or num_toes < 1:
-        raise ParameterError(f"num_toes: must be an integer >= 1, got {num_toes!r}")
+        raise ParameterError("num_toes", f"must be an integer >= 1, got {num_toes!r}")
     if isinstance(threshold, bool) or not isinstance(threshold, int) or threshold < 1:
-        raise ParameterError(f"toe_threshold: must be an integer >= 1, got {threshold!r}")
+        raise ParameterError("toe_threshold", f"must be an integer >= 1, got {threshold!r}")
     forward = ((0.0, 0.0, 1.0), 0.7)
     size = 1.0 / num_toes
     gap = 0.1 * size

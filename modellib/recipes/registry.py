@@ -17,6 +17,7 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from .._version import __version__
 from ..errors import ProcModelError
 from ..model import Model
 
@@ -105,8 +106,6 @@ def model_key(recipe: Recipe, canonical: dict[str, Any]) -> str:
     The hash of recipe name, recipe version, library version and the canonical
     parameters: the identity of a build, used as cache key, ETag and content address.
     """
-    from .. import __version__  # the package is fully imported by the time keys are made
-
     identity = {
         "recipe": recipe.name,
         "recipe_version": recipe.version,

@@ -1,12 +1,14 @@
 """Cache keys: the identity of a result, blind to how equal values are spelled."""
 
+import re
+
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import modellib
 from modellib import recipes
-from modellib.recipes import canonical_params, model_key
+from modellib.recipes import canonical_params, model_key, registry
 
 
 def key_of(recipe, **values) -> str:
@@ -35,7 +37,7 @@ def test_different_values_recipe_versions_and_library_versions_differ(crate, mon
     assert key_of(crate, cells=3) != base
     bumped = recipes.Recipe(**{**crate.__dict__, "version": crate.version + 1})
     assert key_of(bumped) != base
-    monkeypatch.setattr(modellib, "__version__", modellib.__version__ + ".post1")
+    monkeypatch.setattr(registry, "__version__", modellib.__version__ + ".post1")
     assert key_of(crate) != base
 
 
@@ -46,4 +48,4 @@ def test_canonical_parameters_are_a_fixed_point_and_keys_are_hex(crate, size, li
     assert canonical_params(crate.params(canonical)) == canonical
     assert canonical["size"] == pytest.approx(size, rel=1e-11)
     key = model_key(crate, canonical)
-    assert len(key) == 32 and int(key, 16) >= 0
+    assert re.fullmatch("[0-9a-f]{32}", key)
