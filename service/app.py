@@ -16,11 +16,11 @@ from fastapi.staticfiles import StaticFiles
 import modellib
 from modellib import recipes
 
-from .builds import ModelService
 from .config import Settings, get_settings
 from .errors import add_handlers
 from .fastpath import CacheHitMiddleware
 from .limits import RequestLimitsMiddleware
+from .responses import ModelService
 from .routes import health, models
 from .routes.recipes import recipe_router
 

@@ -41,6 +41,10 @@ class ByteLRU(Generic[V]):
     def __len__(self) -> int:
         return len(self._items)
 
+    def __contains__(self, key: Hashable) -> bool:
+        """Whether ``key`` is stored (without marking it used)."""
+        return key in self._items
+
     def get(self, key: Hashable) -> V | None:
         """The value under ``key`` (marked most recently used), or None."""
         value = self._items.get(key)

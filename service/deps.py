@@ -1,9 +1,9 @@
 """What the routes take from a request: the service object and the ``?format=`` choice.
 
-The build and model routes are the cache-hit path, so they use no ``Depends``:
-each sub-dependency costs FastAPI a recursive solve, measured at about 25 µs a
-request (a third of a cached GET in-process). The service comes from the app
-state and the format is a plain query parameter, resolved here.
+The build and model routes are on the cache-hit path, so they use no ``Depends``:
+each sub-dependency costs FastAPI a recursive solve per request (measured in
+``bench/REPORT.md``). The service comes from the app state and the format is a
+plain query parameter, resolved here.
 """
 
 from typing import Annotated
@@ -12,7 +12,7 @@ from fastapi import HTTPException, Query, Request
 
 from modellib.export import FORMATS, Format
 
-from .builds import ModelService
+from .responses import ModelService
 
 FormatQuery = Annotated[
     str, Query(description="encoding of the model", json_schema_extra={"enum": list(FORMATS)})

@@ -1,12 +1,16 @@
-"""Error responses: every failure is JSON that says what was wrong.
+"""The service's exceptions and their JSON answers: every failure says what was wrong, and where.
 
-`add_handlers` maps the library's and the service's exceptions to statuses:
-422 for invalid or unbuildable parameters (FastAPI's field-level shape), 404
-for an unknown recipe, 503 with ``Retry-After`` for a build over the timeout,
-and a JSON 500 for anything unexpected. `ERRORS` documents them in OpenAPI.
+`RejectedParamsError` (parameters the schema accepts but no build can honour)
+and `BuildTimeoutError` are raised by the build and HTTP sides; `add_handlers`
+maps them and the library's errors to statuses: 422 for invalid or unbuildable
+parameters, in FastAPI's field-level shape whose ``loc`` names the field (also
+for a recipe's cross-field check, when it raises `ParameterError`), 404 for an
+unknown recipe, 503 with ``Retry-After`` for a build over the timeout, and a
+JSON 500 for anything unexpected. `ERRORS` documents them in OpenAPI.
 """
 
 import math
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 from fastapi import FastAPI, Request
@@ -15,9 +19,45 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel
 
+from modellib.errors import ParameterError
 from modellib.recipes import UnknownRecipeError
 
-from .builds import BuildTimeoutError, RejectedParamsError
+
+class RejectedParamsError(Exception):
+    """Parameters that pass the schema but cannot be built within the limits (a 422).
+
+    ``fields`` names the parameters to change, each answered as its own error
+    item; empty blames the parameters as a whole (``loc`` is ``["body"]``).
+    """
+
+    def __init__(self, kind: str, msg: str, fields: Sequence[str] = ()):
+        super().__init__(kind, msg, tuple(fields))
+        self.kind, self.msg, self.fields = kind, msg, tuple(fields)
+
+
+class BuildTimeoutError(Exception):
+    """The build outlived the request timeout; it goes on and lands in the cache."""
+
+    def __init__(self, retry_after: int):
+        super().__init__(retry_after)
+        self.retry_after = retry_after
+
+
+_MODEL_LOCS = ((), ("body",))
+
+
+def blamed_loc(error: Mapping[str, Any]) -> tuple[str | int, ...]:
+    """The ``loc`` of one pydantic error, naming the field a model-level check blames.
+
+    A recipe's cross-field validator that raises `ParameterError` reaches
+    pydantic with the model's own ``loc`` (``()`` when the parameters are
+    validated directly, ``("body",)`` in a request); its ``param`` is the field.
+    """
+    loc = tuple(error["loc"])
+    cause = (error.get("ctx") or {}).get("error")
+    if isinstance(cause, ParameterError) and loc in _MODEL_LOCS:
+        return (*loc, cause.param)
+    return loc
 
 
 class Error(BaseModel):
@@ -52,11 +92,13 @@ def _finite(value: Any) -> Any:
 
 
 async def _invalid_request(request: Request, error: RequestValidationError) -> JSONResponse:
-    return JSONResponse({"detail": _finite(jsonable_encoder(error.errors()))}, status_code=422)
+    items = [{**item, "loc": blamed_loc(item)} for item in error.errors()]
+    return JSONResponse({"detail": _finite(jsonable_encoder(items))}, status_code=422)
 
 
 async def _rejected_params(request: Request, error: RejectedParamsError) -> JSONResponse:
-    detail = [{"type": error.kind, "loc": ["body", *error.loc], "msg": error.msg}]
+    locs = [["body", name] for name in error.fields] or [["body"]]
+    detail = [{"type": error.kind, "loc": loc, "msg": error.msg} for loc in locs]
     return JSONResponse({"detail": detail}, status_code=422)
 
 

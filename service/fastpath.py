@@ -1,17 +1,15 @@
 """The cache-hit fast path: ASGI middleware that answers hits before FastAPI routes.
 
-Measured here on a 292 kB GLB at 64 connections (one uvicorn worker, nginx one
-worker on the same bytes at 26.5k req/s): a minimal FastAPI endpoint serves
-6.1k req/s with p99 55 ms, a raw ASGI app 15.1k with p99 14 ms. Routing,
-dependency solving and request objects cost more than the bytes, so hits skip
-them. `CacheHitMiddleware` recognises the two hit-path requests, the
+Routing, dependency solving and request objects cost more than the bytes of a
+cached model (the figures are in ``bench/REPORT.md``), so hits skip them.
+`CacheHitMiddleware` only parses: it recognises the two hit-path requests, the
 content-addressed ``GET /api/models/<key>.<ext>`` and the viewer's ``POST
-/api/recipes/<name>/model`` with a ``Content-Length`` body, and answers them
-when the result is cached (or If-None-Match names it) with the same
-`Entry.response` the routes use. A body's key is memoised on its raw bytes
-(validation and canonical JSON cost 36 µs of a 45 µs in-process POST hit on the
-human). Everything else, misses and every error included, goes on to the typed
-routes unchanged, with the body it read replayed.
+/api/recipes/<name>/model`` with a ``Content-Length`` body, finds their key and
+format, and lets `ModelService.hit` answer, the same function the routes'
+`ModelService.respond` answers hits with. A body's key is memoised on its raw
+bytes, since validation and canonical JSON cost most of an in-process POST hit.
+Everything else, misses and every error included, goes on to the typed routes
+unchanged, with the body it read replayed.
 """
 
 import json
@@ -24,14 +22,7 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 from modellib.export import FORMATS
 from modellib.recipes import Recipe, canonical_params, model_key
 
-from .builds import (
-    BY_EXTENSION,
-    CACHE_IMMUTABLE,
-    CACHE_REVALIDATE,
-    BytesResponse,
-    ModelService,
-    not_modified,
-)
+from .responses import BY_EXTENSION, CACHE_IMMUTABLE, CACHE_REVALIDATE, BytesResponse, ModelService
 
 _MODELS = "/api/models/"
 _RECIPES = "/api/recipes/"
@@ -45,6 +36,11 @@ def _header(scope: Scope, name: bytes) -> bytes | None:
         if key == name:
             return value
     return None
+
+
+def _if_none_match(scope: Scope) -> str | None:
+    value = _header(scope, b"if-none-match")
+    return None if value is None else value.decode("latin-1")
 
 
 class CacheHitMiddleware:
@@ -77,32 +73,19 @@ class CacheHitMiddleware:
     def _stored(self, scope: Scope, name: str) -> BytesResponse | None:
         key, _, ext = name.rpartition(".")
         fmt = BY_EXTENSION.get(ext)
-        entry = None if fmt is None else self.service.cached(key, fmt)
-        if entry is None:
-            return None
-        if_none_match = _header(scope, b"if-none-match")
-        unchanged = None
-        if if_none_match is not None:
-            unchanged = not_modified(key, fmt, if_none_match.decode("latin-1"), CACHE_IMMUTABLE)
-        return unchanged or entry.response(CACHE_IMMUTABLE, hit=True)
+        if fmt is None or not self.service.knows(key, fmt):
+            return None  # the route answers 404
+        return self.service.hit(key, fmt, _if_none_match(scope), CACHE_IMMUTABLE)
 
     def _built(self, scope: Scope, recipe: Recipe, body: bytes) -> BytesResponse | None:
         raw_query = scope["query_string"].decode("latin-1")
         query = parse_qs(raw_query, keep_blank_values=True) if raw_query else {}
         names = query.pop("format", ["glb"])
         fmt = FORMATS.get(names[0]) if len(names) == 1 and not query else None
-        if fmt is None:
-            return None
-        key = self._key(recipe, body)
+        key = None if fmt is None else self._key(recipe, body)
         if key is None:
             return None
-        if_none_match = _header(scope, b"if-none-match")
-        if if_none_match is not None:
-            unchanged = not_modified(key, fmt, if_none_match.decode("latin-1"), CACHE_REVALIDATE)
-            if unchanged is not None:
-                return unchanged
-        entry = self.service.cached(key, fmt)
-        return None if entry is None else entry.response(CACHE_REVALIDATE, hit=True)
+        return self.service.hit(key, fmt, _if_none_match(scope), CACHE_REVALIDATE)
 
     def _key(self, recipe: Recipe, body: bytes) -> str | None:
         """The key of a valid ``body`` (memoised on its bytes), None for an invalid one."""

@@ -1,16 +1,16 @@
 """Content-addressed models: ``GET /api/models/{key}.{ext}``, immutable and cacheable.
 
 The key is the one a build response named in its ETag and Content-Location.
-Cached results are answered by `service.fastpath` before this route runs; here
-a result evicted from the cache is rebuilt from the parameters this process
-remembers for the key, and a key it never saw is a 404.
+Cached results are answered by `service.fastpath` before this route runs (both
+through `ModelService`); here a result evicted from the cache is rebuilt from
+the parameters this process remembers for the key, and a key it never saw is a 404.
 """
 
 from fastapi import APIRouter, HTTPException, Request, Response
 
-from ..builds import BY_EXTENSION, CACHE_IMMUTABLE, MODEL_RESPONSES, not_modified
 from ..deps import service
 from ..errors import ERRORS
+from ..responses import BY_EXTENSION, CACHE_IMMUTABLE, MODEL_RESPONSES
 
 router = APIRouter(prefix="/api/models", tags=["models"])
 
@@ -28,8 +28,7 @@ async def get_model(key: str, ext: str, request: Request) -> Response:
     found = None if fmt is None else models.lookup(key)
     if found is None:
         raise HTTPException(404, f"key: no model {key}.{ext} (unknown key or extension)")
-    unchanged = not_modified(key, fmt, request.headers.get("if-none-match"), CACHE_IMMUTABLE)
-    if unchanged is not None:
-        return unchanged
-    entry, hit = await models.model(*found, key, fmt)
-    return entry.response(CACHE_IMMUTABLE, hit)
+    recipe, canonical = found
+    return await models.respond(
+        recipe, canonical, fmt, request.headers.get("if-none-match"), CACHE_IMMUTABLE
+    )

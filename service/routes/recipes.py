@@ -12,17 +12,11 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Body, Request, Response
 from pydantic import BaseModel, ConfigDict, Field, create_model
 
-from modellib.recipes import (
-    Recipe,
-    RecipeParams,
-    UnknownRecipeError,
-    canonical_params,
-    model_key,
-)
+from modellib.recipes import Recipe, RecipeParams, UnknownRecipeError, canonical_params
 
-from ..builds import CACHE_REVALIDATE, MODEL_RESPONSES, not_modified
 from ..deps import FormatQuery, resolve_format, service
 from ..errors import ERRORS, Error
+from ..responses import MODEL_RESPONSES
 
 
 class RecipeSummary(BaseModel):
@@ -69,12 +63,9 @@ def _build_endpoint(recipe: Recipe):
     ) -> Response:
         fmt = resolve_format(format)
         canonical = canonical_params(params if params is not None else recipe.Params())
-        key = model_key(recipe, canonical)
-        unchanged = not_modified(key, fmt, request.headers.get("if-none-match"), CACHE_REVALIDATE)
-        if unchanged is not None:
-            return unchanged
-        entry, hit = await service(request).model(recipe, canonical, key, fmt)
-        return entry.response(CACHE_REVALIDATE, hit)
+        return await service(request).respond(
+            recipe, canonical, fmt, request.headers.get("if-none-match")
+        )
 
     build.__doc__ = (
         f"Build the {recipe.title} model (recipe version {recipe.version}). Missing "

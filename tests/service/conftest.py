@@ -17,6 +17,7 @@ from fastapi import FastAPI
 from pydantic import model_validator
 
 from modellib import Model, recipes
+from modellib.errors import ParameterError
 from modellib.recipes import RecipeParams, param
 from service.app import create_app
 from service.config import Settings
@@ -34,7 +35,7 @@ class CrateParams(RecipeParams):
     @model_validator(mode="after")
     def _lid_has_room(self) -> "CrateParams":
         if self.lid * self.size > 5.0:
-            raise ValueError("lid: lid × size must be at most 5 m")
+            raise ParameterError("lid", "lid × size must be at most 5 m")
         return self
 
 

@@ -255,11 +255,11 @@ async def test_malformed_json_is_422(client: httpx.AsyncClient):
     assert response.json()["detail"][0]["type"] == "json_invalid"
 
 
-async def test_cross_field_check_is_422_naming_the_body(client: httpx.AsyncClient):
+async def test_cross_field_check_is_422_naming_the_field_it_blames(client: httpx.AsyncClient):
     response = await client.post("/api/recipes/crate/model", json={"lid": 1.0, "size": 6.0})
     assert response.status_code == 422
     (error,) = response.json()["detail"]
-    assert error["loc"] == ["body"] and "lid × size must be at most 5 m" in error["msg"]
+    assert error["loc"] == ["body", "lid"] and "lid × size must be at most 5 m" in error["msg"]
 
 
 async def test_non_json_body_is_415(client: httpx.AsyncClient):
@@ -363,3 +363,25 @@ async def test_openapi_lists_a_typed_body_per_recipe(client: httpx.AsyncClient):
         }
         (fmt_param,) = [p for p in operation["parameters"] if p["name"] == "format"]
         assert fmt_param["schema"]["enum"] == list(FORMATS)
+
+
+async def test_face_budget_names_each_parameter_to_lower(make_client):
+    recipes.register(
+        name="plate",
+        title="Plate",
+        version=1,
+        params=recipes.get("slab").Params,
+        estimate_faces=lambda p: 2 * p.cells**2 * 2 ** (p.levels + 1),
+    )(recipes.get("slab").builder)
+    try:
+        async with make_client() as (_, client):
+            response = await client.post(
+                "/api/recipes/plate/model", json={"cells": 60, "levels": 3}
+            )
+    finally:
+        recipes.unregister("plate")
+    assert response.status_code == 422
+    detail = response.json()["detail"]
+    assert [error["loc"] for error in detail] == [["body", "cells"], ["body", "levels"]]
+    assert {error["type"] for error in detail} == {"face_budget"}
+    assert all(error["msg"].endswith("lower cells, levels") for error in detail)

@@ -1,0 +1,227 @@
+"""The HTTP side of a model: the one place its answer is written, hit or miss.
+
+`ModelService` is the service object the routes and the cache-hit middleware
+call. It names a result by `model_key` (a hash of recipe name, recipe version,
+library version and the canonical parameters); `ModelService.hit` is the hit
+path, synchronous and allocation-light: a 304 when ``If-None-Match`` names the
+result, else the cached `Entry`, a response over precomputed headers.
+`ModelService.respond` answers the hit, or waits for the `Builder` under the
+request timeout and caches the `Entry` per (key, format), one build per key at a
+time. `MODEL_RESPONSES` documents these answers in OpenAPI.
+"""
+
+import asyncio
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from starlette.responses import Response
+
+from modellib import export
+from modellib.recipes import Recipe, model_key
+
+from .builds import Builder, Built, KeyIndex
+from .cache import ByteLRU
+from .config import Settings
+from .errors import BuildTimeoutError
+
+CACHE_IMMUTABLE = b"public, max-age=31536000, immutable"
+CACHE_REVALIDATE = b"no-cache"
+
+
+def extension(fmt: export.Format) -> str:
+    """The file extension of a format, without its dot."""
+    return fmt.extension.lstrip(".")
+
+
+BY_EXTENSION = {extension(fmt): fmt for fmt in export.FORMATS.values()}
+
+
+def location(key: str, fmt: export.Format) -> bytes:
+    """The content address of a result: ``/api/models/<key>.<ext>``."""
+    return f"/api/models/{key}.{extension(fmt)}".encode()
+
+
+def etag(key: str) -> bytes:
+    """The strong ETag of a result: its key, quoted.
+
+    Each format of a key has its own URL, so one tag per key is unambiguous.
+    """
+    return f'"{key}"'.encode()
+
+
+class BytesResponse(Response):
+    """A response over ready-made raw headers: no per-request header encoding."""
+
+    def __init__(self, body: bytes, raw_headers: list[tuple[bytes, bytes]], status_code: int = 200):
+        self.status_code = status_code
+        self.body = body
+        self.background = None
+        self.raw_headers = raw_headers
+
+
+@dataclass(frozen=True, slots=True)
+class Entry:
+    """One cached result: the bytes of one model in one format, with their headers.
+
+    ``headers`` are the raw content type and length, ETag, Content-Location and
+    face and vertex counts; ``timing`` is the Server-Timing of the build.
+    """
+
+    body: bytes
+    headers: list[tuple[bytes, bytes]] = field(repr=False)
+    timing: bytes
+
+    @classmethod
+    def make(cls, key: str, fmt: export.Format, built: Built) -> "Entry":
+        headers = [
+            (b"content-type", fmt.media_type.encode()),
+            (b"content-length", str(len(built.body)).encode()),
+            (b"etag", etag(key)),
+            (b"content-location", location(key, fmt)),
+            (b"x-face-count", str(built.faces).encode()),
+            (b"x-vertex-count", str(built.vertices).encode()),
+        ]
+        timing = f"build;dur={built.build_ms:.1f}, encode;dur={built.encode_ms:.1f}".encode()
+        return cls(built.body, headers, timing)
+
+    @property
+    def nbytes(self) -> int:
+        return len(self.body)
+
+    def response(self, cache_control: bytes, hit: bool) -> BytesResponse:
+        """The 200 response; Server-Timing reports the build only when this request paid it."""
+        cache, timing = (b"hit", b"cache;desc=hit") if hit else (b"miss", self.timing)
+        extra = [(b"cache-control", cache_control), (b"x-cache", cache), (b"server-timing", timing)]
+        return BytesResponse(self.body, self.headers + extra)
+
+
+def not_modified(
+    key: str, fmt: export.Format, if_none_match: str | None, cache_control: bytes
+) -> BytesResponse | None:
+    """A 304 when ``If-None-Match`` names this result (or is ``*``), else None."""
+    if not if_none_match:
+        return None
+    tag = etag(key).decode()
+    for candidate in if_none_match.split(","):
+        candidate = candidate.strip().removeprefix("W/")
+        if candidate in ("*", tag):
+            headers = [
+                (b"etag", tag.encode()),
+                (b"content-location", location(key, fmt)),
+                (b"cache-control", cache_control),
+            ]
+            return BytesResponse(b"", headers, status_code=304)
+    return None
+
+
+class ModelService:
+    """Cache, request timeout and `Builder` behind every model answer.
+
+    Attributes
+    ----------
+    cache : ByteLRU of `Entry` keyed by (key, format name)
+    builder : the `Builder` that runs the misses
+    index : the `KeyIndex` of the keys asked for, for `lookup`
+    """
+
+    def __init__(self, settings: Settings):
+        self.cache: ByteLRU[Entry] = ByteLRU(settings.cache_bytes)
+        self.timeout = settings.request_timeout
+        self.builder = Builder(settings)
+        self.index = KeyIndex()
+
+    @property
+    def builds(self) -> int:
+        """Builds started: the misses that reached the worker pool."""
+        return self.builder.builds
+
+    def close(self) -> None:
+        """Stop the worker pool (running builds finish first); a later build starts a new one."""
+        self.builder.close()
+
+    def hit(
+        self, key: str, fmt: export.Format, if_none_match: str | None, cache_control: bytes
+    ) -> BytesResponse | None:
+        """The answer that needs no build, or None on a miss (no await, no pool).
+
+        A 304 when ``If-None-Match`` names the result, else the cached 200.
+        """
+        unchanged = not_modified(key, fmt, if_none_match, cache_control)
+        if unchanged is not None:
+            return unchanged
+        entry = self.cache.get((key, fmt.name))
+        return None if entry is None else entry.response(cache_control, hit=True)
+
+    async def respond(
+        self,
+        recipe: Recipe,
+        canonical: dict[str, Any],
+        fmt: export.Format,
+        if_none_match: str | None,
+        cache_control: bytes = CACHE_REVALIDATE,
+    ) -> BytesResponse:
+        """The answer for ``recipe`` at ``canonical`` parameters: the `hit`, else the build.
+
+        Raises `RejectedParamsError` (over the face budget, or parameters the
+        recipe rejects) and `BuildTimeoutError`.
+        """
+        key = model_key(recipe, canonical)
+        answer = self.hit(key, fmt, if_none_match, cache_control)
+        if answer is not None:
+            return answer
+        self.index.remember(key, recipe.name, canonical)
+
+        async def create() -> Entry:
+            return Entry.make(key, fmt, await self.builder.build(recipe, canonical, key, fmt))
+
+        try:
+            entry, hit = await asyncio.wait_for(
+                self.cache.get_or_create((key, fmt.name), create), self.timeout
+            )
+        except TimeoutError:
+            raise BuildTimeoutError(max(1, math.ceil(self.timeout))) from None
+        return entry.response(cache_control, hit)
+
+    def lookup(self, key: str) -> tuple[Recipe, dict[str, Any]] | None:
+        """The recipe and canonical parameters behind a key this process has seen."""
+        return self.index.lookup(key)
+
+    def knows(self, key: str, fmt: export.Format) -> bool:
+        """Whether ``key`` in ``fmt`` is cached or can be rebuilt (a content address to answer)."""
+        return (key, fmt.name) in self.cache or self.lookup(key) is not None
+
+
+def _header(kind: str, description: str, **schema: Any) -> dict[str, Any]:
+    return {"description": description, "schema": {"type": kind, **schema}}
+
+
+_ADDRESS_HEADERS = {
+    "ETag": _header("string", "the result's key, quoted (strong)"),
+    "Content-Location": _header("string", "the content address, /api/models/<key>.<ext>"),
+    "Cache-Control": _header("string", "immutable for the content address, else no-cache"),
+}
+MODEL_RESPONSES: dict[int | str, dict[str, Any]] = {
+    200: {
+        "description": "The model bytes, in the format asked for (GLB by default).",
+        "headers": {
+            **_ADDRESS_HEADERS,
+            "X-Cache": _header(
+                "string",
+                "hit, or miss when this request waited for the build",
+                enum=["hit", "miss"],
+            ),
+            "X-Face-Count": _header("integer", "polygon faces of the model"),
+            "X-Vertex-Count": _header("integer", "vertices of the model"),
+            "Server-Timing": _header("string", "build and encode milliseconds on a miss"),
+        },
+        "content": {
+            fmt.media_type: {"schema": {"type": "string", "format": "binary"}}
+            for fmt in export.FORMATS.values()
+        },
+    },
+    304: {
+        "description": "Not modified: If-None-Match names this result.",
+        "headers": _ADDRESS_HEADERS,
+    },
+}
