@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.interpolate as si
 
+from .checks import count
 from .errors import DegenerateCurveError
 
 __all__ = ["BSpline", "Bezier", "Curve"]
@@ -52,16 +53,14 @@ class Curve:
         uu = np.asarray(u, dtype=np.float64)
         if not np.all((uu >= 0.0) & (uu <= 1.0)):  # also rejects NaN
             raise ValueError("u: curve parameters must be finite and lie in [0, 1]")
-        if isinstance(nu, bool) or not isinstance(nu, (int, np.integer)) or nu < 0:
-            raise ValueError(f"nu: derivative order must be an integer >= 0, got {nu!r}")
+        count(nu, "nu", 0)
         if nu > self.degree:
             return np.zeros((*uu.shape, 3))
         return self._evaluate(uu, int(nu))
 
     def sample(self, n: int) -> np.ndarray:
         """Return (n, 3) points at ``n >= 2`` uniformly spaced parameters from 0 to 1."""
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
-            raise ValueError(f"n: number of samples must be an integer >= 2, got {n!r}")
+        count(n, "n", 2)
         return self._evaluate(np.linspace(0.0, 1.0, int(n)), 0)
 
     def __repr__(self) -> str:
@@ -132,8 +131,7 @@ class BSpline(Curve):
     """
 
     def __init__(self, points: object, degree: int = 3, knots: object = None):
-        if isinstance(degree, bool) or not isinstance(degree, (int, np.integer)) or degree < 1:
-            raise DegenerateCurveError(f"degree: must be an integer >= 1, got {degree!r}")
+        count(degree, "degree", 1, DegenerateCurveError)
         k = int(degree)
         self.points = _control_points(points, k + 1, f"a degree-{k} B-spline")
         n = len(self.points)

@@ -25,24 +25,11 @@ def segment_ids(offsets: np.ndarray) -> np.ndarray:
     return np.repeat(np.arange(len(sizes), dtype=np.int64), sizes)
 
 
-def segment_positions(offsets: np.ndarray) -> np.ndarray:
-    """Return (C,) int64: each element's position inside its segment (0 at its start)."""
-    ids = segment_ids(offsets)
-    return np.arange(offsets[-1], dtype=np.int64) - offsets[ids]
-
-
 def next_in_segment(offsets: np.ndarray) -> np.ndarray:
     """Return (C,) int64: the index of the cyclically next element of the same segment."""
     nxt = np.arange(1, offsets[-1] + 1, dtype=np.int64)
     nxt[offsets[1:] - 1] = offsets[:-1]
     return nxt
-
-
-def prev_in_segment(offsets: np.ndarray) -> np.ndarray:
-    """Return (C,) int64: the index of the cyclically previous element of the same segment."""
-    prv = np.arange(-1, offsets[-1] - 1, dtype=np.int64)
-    prv[offsets[:-1]] = offsets[1:] - 1
-    return prv
 
 
 def segment_sum(values: np.ndarray, offsets: np.ndarray) -> np.ndarray:
@@ -79,28 +66,6 @@ def stable_argsort(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return order, packed
     order = np.argsort(keys, kind="stable")
     return order, keys[order]
-
-
-def group_keys(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Group equal integer keys.
-
-    Returns
-    -------
-    unique : (k,) int64 sorted distinct keys
-    inverse : (n,) int64 with ``unique[inverse] == keys``
-    counts : (k,) int64 occurrences of each unique key
-    """
-    order, sorted_keys = stable_argsort(keys)
-    starts = np.empty(len(keys), dtype=bool)
-    if len(keys):
-        starts[0] = True
-        np.not_equal(sorted_keys[1:], sorted_keys[:-1], out=starts[1:])
-    group_of_sorted = np.cumsum(starts) - 1
-    inverse = np.empty(len(keys), dtype=np.int64)
-    inverse[order] = group_of_sorted
-    unique = sorted_keys[starts]
-    counts = np.diff(np.append(np.flatnonzero(starts), len(keys)))
-    return unique, inverse, counts
 
 
 def select_segments(offsets: np.ndarray, keep: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

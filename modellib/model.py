@@ -1,15 +1,14 @@
 """`Model`: the labeled polygon mesh that recipes script against.
 
-A model holds flat arrays (vertices, CSR faces), one packed label bitset per
-face, a per-face ``diagonal`` flag used by flat √2 subdivision, and the
-selection tree. Each tool method calls one pure kernel from `modellib.ops`,
-swaps in the arrays it returns and carries the labels across with the kernel's
-``parents`` map, so selections never go stale.
+A model holds flat arrays (vertices, CSR faces), its `LabelSet` (one packed
+label bitset per face), a per-face ``diagonal`` flag used by flat √2
+subdivision, and the root of the selection tree. Each tool method calls one
+pure kernel from `modellib.ops`, swaps in the arrays it returns and carries the
+labels across with the kernel's ``parents`` map, so selections never go stale.
 """
 
 from __future__ import annotations
 
-import itertools
 import warnings
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
@@ -18,16 +17,23 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from . import grouping
-from .errors import InvalidFaceError, InvalidMeshError, SelectionError, UnknownSelectionError
+from .checks import count
+from .errors import (
+    InvalidFaceError,
+    InvalidMeshError,
+    SelectionError,
+    ThresholdNotReachedError,
+    UnknownSelectionError,
+)
+from .labels import LabelSet
+from .ops.extrude import extrude_faces
+from .ops.shape import ShapeReport, shape_to_curve
+from .ops.subdivide import subdivide
 from .selection import Selection, check_name
 from .topology import Topology, face_normals, fan_triangles, signed_volume
 
 if TYPE_CHECKING:
     import trimesh
-
-    from .ops.shape import ShapeReport
-
-_WORD = 64
 
 
 @dataclass(frozen=True)
@@ -58,16 +64,20 @@ class Faces:
 
 
 class Extrusion(Selection):
-    """The caps of an extrusion (a selection), plus what else the extrusion made.
+    """The caps of an extrusion (a selection of ``parent``), plus what else it made.
 
     Attributes
     ----------
-    sides : Selection of the new side quads
+    sides : Selection of the new side quads, a child of ``parent``
     translated_components : number of closed components moved without side faces
     """
 
-    sides: Selection
-    translated_components: int
+    def __init__(
+        self, parent: Selection, caps: np.ndarray, sides: np.ndarray, translated_components: int
+    ):
+        super().__init__(parent, caps)
+        self.sides = Selection(parent, sides)
+        self.translated_components = translated_components
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -80,14 +90,10 @@ class Model:
 
     def __init__(self, vertices: np.ndarray, corners: np.ndarray, offsets: np.ndarray):
         """Wrap trusted arrays; use `from_arrays`, `box` or `block` for checked input."""
-        self._order_counter = itertools.count()
-        self._labels = np.zeros((len(offsets) - 1, 1), dtype=np.uint64)
-        self._free_bits: list[int] = []
-        self._next_bit = 0
-        self._named: dict[str, Selection] = {}
+        self._labels = LabelSet(len(offsets) - 1)
         self._set_arrays(vertices, corners, offsets)
         self._diagonal = np.zeros(self.num_faces, dtype=bool)
-        self.root = Selection(self, None, None, None)
+        self.root = Selection.root_of(self)
 
     # ---- constructors ------------------------------------------------------------
 
@@ -196,10 +202,9 @@ class Model:
         if center_a.shape != (3,) or not np.all(np.isfinite(center_a)):
             raise ValueError(f"center: expected a finite 3-vector, got {center!r}")
         cells_t = tuple(cells)
-        if len(cells_t) != 3 or not all(
-            isinstance(c, (int, np.integer)) and not isinstance(c, bool) and c >= 1 for c in cells_t
-        ):
+        if len(cells_t) != 3:
             raise ValueError(f"cells: expected three integers >= 1, got {cells!r}")
+        cells_t = tuple(count(c, "cells", 1) for c in cells_t)
         lo = center_a - size_a / 2
         return cls.block(
             *(lo[i] + size_a[i] * np.arange(cells_t[i] + 1) / cells_t[i] for i in range(3))
@@ -253,6 +258,11 @@ class Model:
         return np.diff(self._offsets)
 
     @property
+    def labels(self) -> LabelSet:
+        """The per-face label store behind every selection."""
+        return self._labels
+
+    @property
     def diagonal(self) -> np.ndarray:
         """(F,) bool: the face is a √2 quad whose slots 0 and 2 are its parent edge."""
         return self._diagonal
@@ -303,53 +313,12 @@ class Model:
 
     # ---- labels and selections -------------------------------------------------------
 
-    def _next_order(self) -> int:
-        return next(self._order_counter)
-
-    def _label_mask(self, bit: int | None) -> np.ndarray:
-        if bit is None:
-            return np.ones(self.num_faces, dtype=bool)
-        word = self._labels[:, bit // _WORD]
-        return (word & np.uint64(1 << (bit % _WORD))) != 0
-
-    def _allocate_bit(self) -> int:
-        if self._free_bits:
-            return self._free_bits.pop()
-        bit = self._next_bit
-        self._next_bit += 1
-        if bit // _WORD >= self._labels.shape[1]:
-            self._labels = np.concatenate(
-                [self._labels, np.zeros((self.num_faces, 1), dtype=np.uint64)], axis=1
-            )
-        return bit
-
-    def _release_bit(self, bit: int) -> None:
-        self._labels[:, bit // _WORD] &= ~np.uint64(1 << (bit % _WORD))
-        self._free_bits.append(bit)
-
-    def _new_selection(
-        self,
-        mask: np.ndarray,
-        name: str | None,
-        parent: Selection,
-        cls: type[Selection] = Selection,
-    ) -> Selection:
-        if name is not None:
-            check_name(name, self._named)
-        bit = self._allocate_bit()
-        faces = np.flatnonzero(mask) if mask.dtype == bool else mask  # indices scatter faster
-        self._labels[faces, bit // _WORD] |= np.uint64(1 << (bit % _WORD))
-        sel = cls(self, bit, name, parent)
-        if name is not None:
-            self._named[name] = sel
-        return sel
-
     def _own(self, selection: Selection, param: str = "selection") -> Selection:
         if not isinstance(selection, Selection):
             raise TypeError(f"{param}: expected a Selection, got {type(selection).__name__}")
         if selection.model is not self:
             raise SelectionError(f"{param}: the selection belongs to another model")
-        selection._check()
+        selection.check_alive()
         return selection
 
     def select(self, *args: Any, **kwargs: Any) -> Selection:
@@ -359,9 +328,9 @@ class Model:
     def selection(self, name: str) -> Selection:
         """The named selection ``name``; `UnknownSelectionError` (a KeyError) if absent."""
         try:
-            return self._named[name]
+            return self.root.named[name]
         except (KeyError, TypeError):
-            known = ", ".join(self._named) or "none"
+            known = ", ".join(self.root.named) or "none"
             raise UnknownSelectionError(
                 f"name: no selection named {name!r} (known: {known})"
             ) from None
@@ -369,7 +338,7 @@ class Model:
     @property
     def selections(self) -> dict[str, Selection]:
         """The named selections, in creation order."""
-        return dict(self._named)
+        return dict(self.root.named)
 
     def named_parent(self, selection: Selection) -> Selection | None:
         """The nearest named ancestor of ``selection`` (None at the top level)."""
@@ -382,7 +351,7 @@ class Model:
         """Nested dict of named selections, each under its nearest named ancestor."""
         tree: dict[str, dict] = {}
         nodes: dict[str, dict] = {}
-        for name, sel in self._named.items():
+        for name, sel in self.root.named.items():
             nodes[name] = {}
             parent = self.named_parent(sel)
             (tree if parent is None else nodes[parent.name])[name] = nodes[name]
@@ -390,19 +359,11 @@ class Model:
 
     # ---- tools -----------------------------------------------------------------------
 
-    def _swap(
-        self, result: Any, parents: np.ndarray, diagonal: np.ndarray, policy: str = "union"
-    ) -> None:
-        """Adopt a kernel result; ``parents`` (F',) or (F', 2) maps new faces to old."""
-        if parents.ndim == 1:
-            labels = self._labels[parents]
-        elif policy == "union":
-            labels = self._labels[parents[:, 0]] | self._labels[parents[:, 1]]
-        else:
-            labels = self._labels[parents[:, 0]] & self._labels[parents[:, 1]]
+    def _swap(self, result: Any, policy: str = "union") -> None:
+        """Adopt a kernel result: its arrays, its √2 flags, and labels through its ``parents``."""
         self._set_arrays(result.vertices, result.corners, result.offsets)
-        self._labels = labels
-        self._diagonal = diagonal
+        self._labels.carry(result.parents, policy)
+        self._diagonal = result.diagonal
 
     def extrude(self, selection: Selection, vector: Any, label: str | None = None) -> Extrusion:
         """Extrude the selected faces by ``vector`` (3,), adding side quads (paper §3.2).
@@ -411,11 +372,9 @@ class Model:
         ``.sides``. New faces inherit the region's labels; with ``label`` the new
         faces (sides and caps) also form a named child selection of ``selection``.
         """
-        from .ops.extrude import extrude_faces
-
         sel = self._own(selection)
         if label is not None:
-            check_name(label, self._named)
+            check_name(label, self.root.named)
         result = extrude_faces(
             self._vertices,
             self._corners,
@@ -423,23 +382,18 @@ class Model:
             sel.face_mask(),
             vector,
             topology=self.topology,
+            diagonal=self._diagonal,
         )
-        diagonal = self._diagonal[result.parents]
-        diagonal[result.sides] = False
-        self._swap(result, result.parents, diagonal)
-        # face index arrays select the label rows as well as masks do
-        if label is not None:
-            self._new_selection(np.concatenate([result.caps, result.sides]), label, sel)
-        caps = self._new_selection(result.caps, None, sel, Extrusion)
-        caps.sides = self._new_selection(result.sides, None, sel)
-        caps.translated_components = result.translated_components
+        self._swap(result)
+        if label is not None:  # face index arrays select the label rows as well as masks do
+            Selection(sel, np.concatenate([result.caps, result.sides]), label)
         if result.translated_components:
             warnings.warn(
                 f"extrude: {result.translated_components} closed component(s) had no boundary "
                 "and were translated without side faces",
                 stacklevel=2,
             )
-        return caps  # type: ignore[return-value]
+        return Extrusion(sel, result.caps, result.sides, result.translated_components)
 
     def subdivide(
         self,
@@ -460,42 +414,45 @@ class Model:
         Raises `MeshTooLargeError` before any work when the final face count,
         predicted exactly by `predict_num_faces`, would exceed ``max_faces``.
         """
-        from .errors import MeshTooLargeError
-        from .ops.subdivide import check_beta, check_smoothness, predict_num_faces, sqrt2_step
-
         sel = None if selection is None else self._own(selection)
-        if isinstance(levels, bool) or not isinstance(levels, (int, np.integer)) or levels < 0:
-            raise ValueError(f"levels: must be an integer >= 0, got {levels!r}")
-        if isinstance(max_faces, bool) or not isinstance(max_faces, (int, np.integer)):
-            raise ValueError(f"max_faces: must be an integer, got {max_faces!r}")
         if label_policy not in ("union", "intersection"):
             raise ValueError(
                 f"label_policy: must be 'union' or 'intersection', got {label_policy!r}"
             )
-        check_smoothness(smoothness)
-        check_beta(beta)
-        if levels == 0:
-            return
         region = None if sel is None or sel.is_root else sel.face_mask()
-        predicted = predict_num_faces(self.topology, region, int(levels))
-        if predicted > max_faces:
-            raise MeshTooLargeError(
-                f"max_faces: {levels} levels would make {predicted} faces, "
-                f"over max_faces={max_faces}"
-            )
-        for _ in range(levels):
-            region = None if sel is None or sel.is_root else sel.face_mask()
-            result = sqrt2_step(
-                self._vertices,
-                self._corners,
-                self._offsets,
-                self._diagonal,
-                region=region,
-                smoothness=smoothness,
-                beta=beta,
-                topology=self.topology,
-            )
-            self._swap(result, result.parents, result.diagonal, label_policy)
+        steps = subdivide(
+            self._vertices,
+            self._corners,
+            self._offsets,
+            self._diagonal,
+            region,
+            levels,
+            smoothness,
+            beta,
+            max_faces,
+            self.topology,
+        )
+        for step in steps:
+            self._swap(step, label_policy)
+
+    def refine_until(self, selection: Selection, min_faces: int, max_levels: int = 8) -> int:
+        """Flat-subdivide ``selection`` adaptively until it holds ``min_faces`` faces.
+
+        Returns the number of levels applied. Raises `ThresholdNotReachedError`
+        when ``max_levels`` levels are not enough.
+        """
+        sel = self._own(selection)
+        min_faces = count(min_faces, "min_faces", 1)
+        max_levels = count(max_levels, "max_levels", 0)
+        for level in range(max_levels + 1):
+            if sel.num_faces >= min_faces:
+                return level
+            if level < max_levels:
+                self.subdivide(sel, smoothness=0.0)
+        raise ThresholdNotReachedError(
+            f"min_faces: selection holds {sel.num_faces} faces after {max_levels} levels, "
+            f"fewer than {min_faces}"
+        )
 
     def shape_to_curve(
         self, selection: Selection, curve: Any, projection: Any, displacement: Any, **options: Any
@@ -505,8 +462,6 @@ class Model:
         See `modellib.ops.shape.shape_to_curve` for the options. Topology and
         labels never change.
         """
-        from .ops.shape import shape_to_curve
-
         sel = self._own(selection)
         result = shape_to_curve(
             self._vertices,
@@ -555,28 +510,23 @@ class Model:
         """
         if not isinstance(other, Model) or other is self:
             raise TypeError("other: expected another Model")
-        for name in other._named:
-            check_name(name, self._named)
+        for name in other.root.named:
+            check_name(name, self.root.named)
         nf = self.num_faces
         vertices = np.concatenate([self._vertices, other._vertices])
         corners = np.concatenate([self._corners, other._corners + self.num_vertices])
         offsets = np.concatenate([self._offsets, other._offsets[1:] + len(self._corners)])
-        labels = np.zeros((nf + other.num_faces, self._labels.shape[1]), dtype=np.uint64)
-        labels[:nf] = self._labels
         self._set_arrays(vertices, corners, offsets)
-        self._labels = labels
+        self._labels.extend(other.num_faces)
         self._diagonal = np.concatenate([self._diagonal, other._diagonal])
         appended = np.zeros(self.num_faces, dtype=bool)
         appended[nf:] = True
-        result = self._new_selection(appended, None, self.root)
-        mapped: dict[str, Selection] = {}
-        for name, sel in other._named.items():
+        result = Selection(self.root, appended)
+        for name, sel in other.root.named.items():
             mask = np.zeros(self.num_faces, dtype=bool)
             mask[nf:] = sel.face_mask()
             parent = other.named_parent(sel)
-            mapped[name] = self._new_selection(
-                mask, name, self.root if parent is None else mapped[parent.name]
-            )
+            Selection(self.root if parent is None else self.root.named[parent.name], mask, name)
         return result
 
     def copy(self) -> Model:
@@ -587,17 +537,17 @@ class Model:
         """
         twin = Model(self._vertices.copy(), self._corners.copy(), self._offsets.copy())
         twin._diagonal = self._diagonal.copy()
-        for name, sel in self._named.items():
+        for name, sel in self.root.named.items():
             parent = self.named_parent(sel)
-            twin._new_selection(
-                sel.face_mask(), name, twin.root if parent is None else twin._named[parent.name]
+            Selection(
+                twin.root if parent is None else twin.root.named[parent.name], sel.face_mask(), name
             )
         return twin
 
     def __repr__(self) -> str:
         return (
             f"<Model {self.num_vertices} vertices, {self.num_faces} faces, "
-            f"{len(self._named)} named selections>"
+            f"{len(self.root.named)} named selections>"
         )
 
 

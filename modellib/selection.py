@@ -1,56 +1,106 @@
 """Selections: hierarchical, named or anonymous views of labeled faces (paper §3.1).
 
-A `Selection` is a label bit plus a parent. Its faces are always derived from
-the model's per-face label bitset, so every operation that adds, removes or
-reorders faces keeps it current. Named selections live with the model;
-anonymous ones release their label when their Python object dies.
+A `Selection` is a label bit of the mesh's `LabelSet` plus a parent. Its faces
+are always derived from the labels, so every operation that adds, removes or
+reorders faces keeps it current. The root selection (all faces) keeps the
+index of named selections; anonymous ones release their bit when their Python
+object dies.
 """
 
 from __future__ import annotations
 
+import itertools
 import re
 import weakref
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
-from .errors import DuplicateSelectionNameError, SelectionError, ThresholdNotReachedError
+from .errors import DuplicateSelectionNameError, SelectionError
+from .labels import LabelSet
 from .ops import select as select_op
-
-if TYPE_CHECKING:
-    from .model import Model
 
 NAME_PATTERN = re.compile(r"[A-Za-z][A-Za-z0-9_.-]*")
 RESERVED_NAMES = frozenset({"all"})
 
+_creation_order = itertools.count()
+
+
+class LabeledMesh(Protocol):
+    """What a selection reads of its mesh (`Model` is one)."""
+
+    @property
+    def vertices(self) -> np.ndarray: ...
+    @property
+    def corners(self) -> np.ndarray: ...
+    @property
+    def offsets(self) -> np.ndarray: ...
+    @property
+    def face_sizes(self) -> np.ndarray: ...
+    @property
+    def num_vertices(self) -> int: ...
+    @property
+    def labels(self) -> LabelSet: ...
+    def face_normals(self) -> np.ndarray: ...
+
 
 class Selection:
-    """A set of faces of one model, with a parent selection.
+    """A set of faces of one mesh, with a parent selection.
 
-    Do not construct directly: use `Model.select`, `Selection.select` or the
-    set operators ``|``, ``&`` and ``-``.
+    Do not construct directly: use `Model.select`, `Selection.select`, `Selection.where`
+    or the set operators ``|``, ``&`` and ``-``.
+
+    Parameters
+    ----------
+    parent : the selection this one refines
+    faces : (F,) bool mask or (k,) int indices of the faces that get the new label
+    name : a unique selection name, or None for an anonymous selection
     """
 
-    def __init__(self, model: Model, bit: int | None, name: str | None, parent: Selection | None):
+    def __init__(self, parent: Selection, faces: np.ndarray, name: str | None = None):
+        root = parent._root
+        if name is not None:
+            check_name(name, root._named)
+        self._init(parent._model, name, parent, root)
+        labels = self._model.labels
+        self._bit: int | None = labels.allocate(faces)
+        if name is None:
+            parent._anonymous_children.add(self)
+            self._finalizer = weakref.finalize(self, labels.release, self._bit)
+        else:
+            parent._named_children.append(self)
+            root._named[name] = self
+
+    @classmethod
+    def root_of(cls, model: LabeledMesh) -> Selection:
+        """The root selection of ``model``: every face, holding the index of named selections."""
+        root = cls.__new__(cls)
+        root._init(model, None, None, root)
+        root._bit = None
+        root._named = {}
+        return root
+
+    def _init(
+        self, model: LabeledMesh, name: str | None, parent: Selection | None, root: Selection
+    ) -> None:
         self._model = model
-        self._bit = bit
         self.name = name
         self.parent = parent
+        self._root = root
         self._named_children: list[Selection] = []
         self._anonymous_children: weakref.WeakSet[Selection] = weakref.WeakSet()
-        self._order = model._next_order()
-        if parent is not None:
-            if name is None:
-                parent._anonymous_children.add(self)
-                self._finalizer = weakref.finalize(self, model._release_bit, bit)
-            else:
-                parent._named_children.append(self)
+        self._order = next(_creation_order)
 
     # ---- identity and hierarchy ------------------------------------------------
 
     @property
-    def model(self) -> Model:
+    def model(self) -> LabeledMesh:
         return self._model
+
+    @property
+    def named(self) -> dict[str, Selection]:
+        """The named selections of the whole tree, in creation order."""
+        return self._root._named
 
     @property
     def is_root(self) -> bool:
@@ -74,7 +124,8 @@ class Selection:
     def _alive(self) -> bool:
         return self.is_root or self._bit is not None
 
-    def _check(self) -> None:
+    def check_alive(self) -> None:
+        """Raise `SelectionError` if this selection has been released."""
         if not self._alive:
             raise SelectionError(f"selection {self.name or 'anonymous'!s} has been released")
 
@@ -90,8 +141,8 @@ class Selection:
 
     def face_mask(self) -> np.ndarray:
         """(F,) bool membership of every face."""
-        self._check()
-        return self._model._label_mask(self._bit)
+        self.check_alive()
+        return self._model.labels.mask(self._bit)
 
     def face_indices(self) -> np.ndarray:
         """(k,) int64 indices of the selected faces, ascending."""
@@ -145,14 +196,14 @@ class Selection:
         -------
         Selection, a child of this one; possibly empty.
         """
-        self._check()
+        self.check_alive()
         ratios = select_op.check_ratios({"x": x, "y": y, "z": z})
         m = self._model
         normals = m.face_normals() if facing is not None else None
         mask = select_op.select_in_box(
             m.vertices, m.corners, m.offsets, self._mask_or_none(), ratios, tol, facing, normals
         )
-        return m._new_selection(mask, name, self)
+        return Selection(self, mask, name)
 
     def where(self, mask: np.ndarray, name: str | None = None) -> Selection:
         """The child selection of this selection's faces where ``mask`` (F,) bool is True.
@@ -160,32 +211,14 @@ class Selection:
         For selection rules beyond bounding boxes (the paper's "other geometric
         conditions"); faces outside this selection are never included.
         """
-        self._check()
+        self.check_alive()
         m = self._model
         mask = np.asarray(mask)
         if mask.dtype != bool or mask.shape != (m.num_faces,):
             raise ValueError(
                 f"mask: expected a ({m.num_faces},) bool array, got {mask.dtype} {mask.shape}"
             )
-        return m._new_selection(mask & self.face_mask(), name, self)
-
-    def refine_until(self, min_faces: int, max_levels: int = 8) -> int:
-        """Flat-subdivide this selection adaptively until it holds ``min_faces`` faces.
-
-        Returns the number of levels applied. Raises `ThresholdNotReachedError`
-        when ``max_levels`` levels are not enough.
-        """
-        _check_count("min_faces", min_faces, 1)
-        _check_count("max_levels", max_levels, 0)
-        for level in range(max_levels + 1):
-            if self.num_faces >= min_faces:
-                return level
-            if level < max_levels:
-                self._model.subdivide(self, smoothness=0.0)
-        raise ThresholdNotReachedError(
-            f"min_faces: selection holds {self.num_faces} faces after {max_levels} levels, "
-            f"fewer than {min_faces}"
-        )
+        return Selection(self, mask & self.face_mask(), name)
 
     # ---- set operations ----------------------------------------------------------
 
@@ -194,29 +227,27 @@ class Selection:
             return NotImplemented  # type: ignore[return-value]
         if other._model is not self._model:
             raise SelectionError("cannot combine selections of different models")
-        self._check()
-        other._check()
+        self.check_alive()
+        other.check_alive()
         return other
 
     def __or__(self, other: Selection) -> Selection:
         other = self._other(other)
         if other is NotImplemented:
             return NotImplemented
-        return self._model._new_selection(
-            self.face_mask() | other.face_mask(), None, _common_ancestor(self, other)
-        )
+        return Selection(_common_ancestor(self, other), self.face_mask() | other.face_mask())
 
     def __and__(self, other: Selection) -> Selection:
         other = self._other(other)
         if other is NotImplemented:
             return NotImplemented
-        return self._model._new_selection(self.face_mask() & other.face_mask(), None, self)
+        return Selection(self, self.face_mask() & other.face_mask())
 
     def __sub__(self, other: Selection) -> Selection:
         other = self._other(other)
         if other is NotImplemented:
             return NotImplemented
-        return self._model._new_selection(self.face_mask() & ~other.face_mask(), None, self)
+        return Selection(self, self.face_mask() & ~other.face_mask())
 
 
 def _ancestors(sel: Selection) -> list[Selection]:
@@ -243,8 +274,3 @@ def check_name(name: str, existing: dict[str, Selection]) -> None:
         )
     if name in existing:
         raise DuplicateSelectionNameError(f"name: a selection named {name!r} already exists")
-
-
-def _check_count(param: str, value: int, minimum: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{param}: must be an integer >= {minimum}, got {value!r}")

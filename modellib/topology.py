@@ -14,6 +14,7 @@ from functools import cached_property
 import numpy as np
 
 from . import grouping
+from .errors import NonManifoldError, OrientationError
 
 
 @dataclass(frozen=True, eq=False)
@@ -44,11 +45,6 @@ class Topology:
     def next_corner(self) -> np.ndarray:
         """(C,) int64 next corner of the same face (half-edge c ends at its vertex)."""
         return grouping.next_in_segment(self.offsets)
-
-    @cached_property
-    def prev_corner(self) -> np.ndarray:
-        """(C,) int64 previous corner of the same face."""
-        return grouping.prev_in_segment(self.offsets)
 
     @cached_property
     def _edge_grouping(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -220,6 +216,41 @@ class Topology:
         """True when every 2-face edge is traversed in opposite directions."""
         pairs = self.edge_corners[self.edge_face_count == 2]
         return bool(np.all(self.corners[pairs[:, 0]] != self.corners[pairs[:, 1]]))
+
+    def check_edges(self, param: str, at_vertices: np.ndarray | None = None) -> None:
+        """Raise unless every edge (at a vertex of ``at_vertices`` (V,) bool, else all)
+        has at most two faces that traverse it in opposite directions.
+
+        Raises
+        ------
+        NonManifoldError
+            The first such edge with more than two faces.
+        OrientationError
+            The first such 2-face edge whose faces traverse it the same way.
+        """
+        ec = self.edge_corners
+        tail = self.corners[ec[:, 0]]
+        head = self.corners[self.next_corner[ec[:, 0]]]
+        count = self.edge_face_count
+        scope = None if at_vertices is None else at_vertices[tail] | at_vertices[head]
+        wide = count > 2
+        if scope is not None:
+            wide &= scope
+        if wide.any():
+            e = int(np.argmax(wide))
+            raise NonManifoldError(
+                f"{param}: edge ({tail[e]}, {head[e]}) has {count[e]} faces (non-manifold)"
+            )
+        same = (count == 2) & (self.corners[ec[:, 1]] == tail)
+        if scope is not None:
+            same &= scope
+        if same.any():
+            e = int(np.argmax(same))
+            f1, f2 = self.face_of_corner[ec[e]]
+            raise OrientationError(
+                f"{param}: faces {f1} and {f2} traverse their shared edge "
+                f"({tail[e]}, {head[e]}) in the same direction"
+            )
 
     def euler_characteristic(self) -> int:
         """V_used - E + F."""

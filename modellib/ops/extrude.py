@@ -14,8 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..checks import vector3
-from ..errors import EmptySelectionError, NonManifoldError, OrientationError
+from ..checks import region_mask, vector3
 from ..grouping import sizes_to_offsets
 from ..topology import Topology
 
@@ -30,6 +29,8 @@ class ExtrudeResult:
     corners, offsets : CSR faces; the old faces keep their indices, the side quads follow
     parents : (F',) int64 source face of every output face (itself for old faces, the
         region face of its boundary half-edge for a side quad)
+    diagonal : (F',) bool the √2 flags (see `sqrt2_step`) carried to the old faces; a side
+        quad is never one
     caps : (R,) int64 output indices of the displaced region faces, ascending
     sides : (S,) int64 output indices of the side quads, ``F .. F + S - 1``
     translated_components : number of region pieces without boundary, moved without sides
@@ -39,6 +40,7 @@ class ExtrudeResult:
     corners: np.ndarray
     offsets: np.ndarray
     parents: np.ndarray
+    diagonal: np.ndarray
     caps: np.ndarray
     sides: np.ndarray
     translated_components: int
@@ -51,6 +53,7 @@ def extrude_faces(
     region: np.ndarray,
     vector: np.ndarray,
     topology: Topology | None = None,
+    diagonal: np.ndarray | None = None,
 ) -> ExtrudeResult:
     """Extrude the faces of ``region`` by ``vector``.
 
@@ -62,6 +65,7 @@ def extrude_faces(
     region : (F,) bool mask or (R,) int face indices of the faces to extrude
     vector : (3,) finite, non-zero displacement
     topology : `Topology` of these faces, computed when None
+    diagonal : (F,) bool √2 flags of the faces (see `sqrt2_step`); None for none
 
     Returns
     -------
@@ -86,7 +90,7 @@ def extrude_faces(
     d = vector3(vector, "vector")
     num_vertices = len(vertices)
     num_faces = len(offsets) - 1
-    in_region = _region_mask(region, num_faces)
+    in_region = region_mask(region, num_faces)
     topo = Topology(num_vertices, corners, offsets) if topology is None else topology
 
     face = topo.face_of_corner
@@ -97,8 +101,9 @@ def extrude_faces(
     v_rc = corners[rc]
     t = twin[rc]
     has_twin = t >= 0
-    _check_manifold(topo, corners, v_rc)
-    _check_orientation(topo, corners, rc, has_twin & (corners[t] == v_rc))
+    at_region = np.zeros(num_vertices, dtype=bool)
+    at_region[v_rc] = True
+    topo.check_edges("region", at_region)
 
     # boundary half-edges: region corners whose edge has no region face on the other side
     twin_face = face[t]
@@ -140,60 +145,15 @@ def extrude_faces(
         corners=out_corners,
         offsets=out_offsets,
         parents=np.concatenate([np.arange(num_faces, dtype=np.int64), face[boundary]]),
+        diagonal=np.concatenate(
+            [np.zeros(num_faces, bool) if diagonal is None else diagonal, np.zeros(num_sides, bool)]
+        ),
         caps=np.flatnonzero(in_region),
         sides=np.arange(num_faces, num_faces + num_sides, dtype=np.int64),
         translated_components=_closed_pieces(
             in_region, np.diff(offsets), twin_face, interior & (rc < t), face[boundary]
         ),
     )
-
-
-def _region_mask(region: object, num_faces: int) -> np.ndarray:
-    r = np.asarray(region)
-    if r.dtype == bool:
-        if r.shape != (num_faces,):
-            raise ValueError(f"region: bool mask must have shape ({num_faces},), got {r.shape}")
-        mask = r
-    elif r.ndim == 1 and (r.size == 0 or np.issubdtype(r.dtype, np.integer)):
-        if r.size and (r.min() < -num_faces or r.max() >= num_faces):
-            raise ValueError(f"region: face index out of range for {num_faces} faces")
-        mask = np.zeros(num_faces, dtype=bool)
-        mask[r.astype(np.int64)] = True
-    else:
-        raise ValueError("region: expected an (F,) bool mask or (R,) integer face indices")
-    if not mask.any():
-        raise EmptySelectionError("region: the selection has no faces to extrude")
-    return mask
-
-
-def _check_manifold(topo: Topology, corners: np.ndarray, v_rc: np.ndarray) -> None:
-    """Raise unless every edge at a region vertex (``v_rc``) has at most two faces."""
-    count = topo.edge_face_count
-    if count.max() <= 2:
-        return
-    at_region = np.zeros(topo.num_vertices, dtype=bool)
-    at_region[v_rc] = True
-    touches = at_region[corners] | at_region[corners[topo.next_corner]]
-    bad = np.flatnonzero(touches & (count[topo.edge_of_corner] > 2))
-    if len(bad):
-        a, b = corners[bad[0]], corners[topo.next_corner[bad[0]]]
-        raise NonManifoldError(
-            f"region: edge ({a}, {b}) at the region has "
-            f"{count[topo.edge_of_corner[bad[0]]]} faces (at most 2 allowed)"
-        )
-
-
-def _check_orientation(
-    topo: Topology, corners: np.ndarray, rc: np.ndarray, same_direction: np.ndarray
-) -> None:
-    """Raise when a region half-edge and its twin run the same way (``same_direction`` (K,))."""
-    if same_direction.any():
-        c = rc[np.argmax(same_direction)]
-        raise OrientationError(
-            f"region: faces {topo.face_of_corner[c]} and {topo.face_of_corner[topo.twin[c]]} "
-            f"traverse their shared edge ({corners[c]}, {corners[topo.next_corner[c]]}) "
-            "in the same direction"
-        )
 
 
 def _closed_pieces(

@@ -22,13 +22,12 @@ from typing import NamedTuple
 import numpy as np
 
 from .. import grouping
-from ..checks import vector3
+from ..checks import count, region_mask, vector3
 from ..curves import Curve
 from ..errors import (
     CurveError,
     CurveMissError,
     DegenerateCurveError,
-    EmptySelectionError,
     OrientationError,
 )
 from ..topology import face_area_vectors
@@ -155,25 +154,9 @@ def shape_to_curve(
     CurveMissError
         ``on_miss="raise"`` and some chosen vertex misses the curve.
     """
-    for name, value, allowed in (
-        ("vertices", vertices, VERTEX_RULES),
-        ("on_miss", on_miss, MISS_RULES),
-        ("method", method, METHODS),
-    ):
-        if value not in allowed:
-            raise ValueError(f"{name}: expected one of {allowed}, got {value!r}")
-    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
-        raise ValueError(f"samples: expected an integer >= 2, got {samples!r}")
-    if not isinstance(tol, (int, float, np.floating)) or not 0.0 < tol < 1.0:
-        raise ValueError(f"tol: expected a number in (0, 1), got {tol!r}")
-    if not isinstance(curve, Curve):
-        raise CurveError(f"curve: expected a modellib.curves Bezier or BSpline, got {curve!r}")
+    _check_options(vertices, on_miss, method, samples, tol, curve)
     e1, e2 = _frame(projection, displacement)
-    mask = np.asarray(region)
-    if mask.dtype != bool or mask.shape != (len(offsets) - 1,):
-        raise ValueError(f"region: expected an ({len(offsets) - 1},) bool face mask")
-    if not mask.any():
-        raise EmptySelectionError("region: the selection has no faces to shape")
+    mask = region_mask(region, len(offsets) - 1)
 
     used = np.zeros(len(points), dtype=bool)
     used[corners[np.repeat(mask, np.diff(offsets))]] = True
@@ -221,12 +204,57 @@ def shape_to_curve(
     else:
         hit, target = _recursive(curve, e1, e2, height, query, eps)
 
+    chosen, target, missed = _settle_misses(
+        hit, target, chosen, on_miss, vids[chosen], height, ch, cs
+    )
+    if vertices == "proportional":
+        target = _proportional(target, s[chosen], h[chosen], centre, s_ext, sigma)
+    report = ShapeReport(
+        moved=len(chosen),
+        missed=missed,
+        max_displacement=float(np.abs(target - s[chosen]).max()) if len(chosen) else 0.0,
+    )
+    return ShapeResult(_moved(points, vids[chosen], target, s[chosen], e1), report)
+
+
+def _check_options(
+    vertices: str, on_miss: str, method: str, samples: int, tol: float, curve: Curve
+) -> None:
+    """Raise naming the first of `shape_to_curve`'s options that is not allowed."""
+    for name, value, allowed in (
+        ("vertices", vertices, VERTEX_RULES),
+        ("on_miss", on_miss, MISS_RULES),
+        ("method", method, METHODS),
+    ):
+        if value not in allowed:
+            raise ValueError(f"{name}: expected one of {allowed}, got {value!r}")
+    count(samples, "samples", 2)
+    if not isinstance(tol, (int, float, np.floating)) or not 0.0 < tol < 1.0:
+        raise ValueError(f"tol: expected a number in (0, 1), got {tol!r}")
+    if not isinstance(curve, Curve):
+        raise CurveError(f"curve: expected a modellib.curves Bezier or BSpline, got {curve!r}")
+
+
+def _settle_misses(
+    hit: np.ndarray,
+    target: np.ndarray,
+    chosen: np.ndarray,
+    on_miss: str,
+    ids: np.ndarray,
+    height: np.ndarray,
+    ch: np.ndarray,
+    cs: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """Apply ``on_miss`` to the chosen vertices (K,) whose line missed the curve.
+
+    Returns the vertices that move, their targets along ê1 and the number of misses.
+    """
     miss = ~hit
     if miss.any() and on_miss == "raise":
         first = int(np.argmax(miss))
         raise CurveMissError(
             f"curve: {int(miss.sum())} of {len(chosen)} vertex lines miss it; the first is "
-            f"vertex {vids[chosen[first]]} at height {height[first]:.6g} (the curve spans "
+            f"vertex {ids[first]} at height {height[first]:.6g} (the curve spans "
             f"heights {ch.min():.6g} to {ch.max():.6g})"
         )
     if on_miss == "clamp":
@@ -235,32 +263,35 @@ def shape_to_curve(
         move = np.ones(len(chosen), dtype=bool)
     else:
         move = hit
-    chosen, target = chosen[move], target[move]
+    return chosen[move], target[move], int(miss.sum())
 
-    if vertices == "proportional":
-        folded = sigma * (target - centre) <= 0
-        if folded.any():
-            first = int(np.argmax(folded))
-            raise CurveError(
-                f"curve: reaches the region's centre line at height {h[chosen[first]]:.6g}, "
-                "so 'proportional' would fold the region over; keep the curve on one side"
-            )
-        target = centre + (s[chosen] - centre) * (target - centre) / (s_ext - centre)
 
+def _proportional(
+    target: np.ndarray, s: np.ndarray, h: np.ndarray, centre: float, s_ext: float, sigma: float
+) -> np.ndarray:
+    """Scale positions ``s`` (K,) about ``centre`` so the σ-extreme lands on ``target``."""
+    folded = sigma * (target - centre) <= 0
+    if folded.any():
+        first = int(np.argmax(folded))
+        raise CurveError(
+            f"curve: reaches the region's centre line at height {h[first]:.6g}, "
+            "so 'proportional' would fold the region over; keep the curve on one side"
+        )
+    return centre + (s - centre) * (target - centre) / (s_ext - centre)
+
+
+def _moved(
+    points: np.ndarray, ids: np.ndarray, target: np.ndarray, s: np.ndarray, e1: np.ndarray
+) -> np.ndarray:
+    """A copy of ``points`` (V, 3) with vertices ``ids`` (K,) moved along ê1 from ``s`` to
+    ``target``."""
     out = np.array(points, dtype=np.float64)
-    ids = vids[chosen]
     axis = np.flatnonzero(e1)
     if len(axis) == 1:  # ê1 = ±e_i: assign the coordinate, so the result is exact
         out[ids, axis[0]] = target * e1[axis[0]]
     else:
-        out[ids] += (target - s[chosen])[:, None] * e1
-    moved_by = np.abs(target - s[chosen])
-    report = ShapeReport(
-        moved=len(chosen),
-        missed=int(miss.sum()),
-        max_displacement=float(moved_by.max()) if len(chosen) else 0.0,
-    )
-    return ShapeResult(out, report)
+        out[ids] += (target - s)[:, None] * e1
+    return out
 
 
 def _frame(projection: object, displacement: object) -> tuple[np.ndarray, np.ndarray]:

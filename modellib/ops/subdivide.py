@@ -6,27 +6,23 @@ its faces are in R, a triangle ``(a, b, p_F)`` when only one is (a mesh
 boundary or the border of R, so no T-junction can appear). Faces outside R are
 copied unchanged. Positions blend a flat and a smooth rule,
 ``P = (1 - s) P0 + s P1``, reading old positions only. This module owns the
-kernel `sqrt2_step`, the face-count prediction `predict_num_faces` and the
-checks of its parameters (`check_smoothness`, `check_beta`).
+kernel `sqrt2_step`, the level loop `subdivide` with its face budget, the
+face-count prediction `predict_num_faces` and the checks of its parameters.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from numbers import Real
+from typing import NamedTuple
 
 import numpy as np
 
 from .. import grouping
-from ..errors import (
-    EmptySelectionError,
-    InvalidFaceError,
-    InvalidMeshError,
-    NonManifoldError,
-    OrientationError,
-)
+from ..checks import count, region_mask
+from ..errors import EmptySelectionError, InvalidFaceError, InvalidMeshError, MeshTooLargeError
 from ..topology import Topology
 
 DEFAULT_BETA = 0.5
@@ -116,21 +112,72 @@ def sqrt2_step(
     diagonal = _check_diagonal(diagonal, sizes)
     in_r = _region_mask(region, num_faces)
     h0, h1, two, a0, b0 = _checked_edges(topo, sizes)
-    foc = topo.face_of_corner
-    nxt = topo.next_corner
-
-    # ---- topology -------------------------------------------------------------------
+    regions = _split_by_region(topo, offsets, in_r)
+    faces = _new_faces(topo, in_r, (h0, h1, two, a0, b0), num_vertices)
     if in_r is None:
-        r_faces = slice(None)
+        out_corners, out_offsets = faces.corners, faces.offsets
+    else:
+        out_corners = np.concatenate([corners[regions.kept_corner], faces.corners])
+        kept_offsets = regions.kept_offsets
+        out_offsets = np.concatenate([kept_offsets, kept_offsets[-1] + faces.offsets[1:]])
+    kept = regions.kept_faces
+    parents = np.empty((len(kept) + len(faces.face), 2), dtype=np.int64)
+    parents[: len(kept)] = kept[:, None]
+    parents[len(kept) :, 0] = faces.face
+    parents[len(kept) :, 1] = faces.other
+    out_vertices = _new_positions(
+        vertices, topo, in_r, diagonal, regions, _boundary_vertices(topo, h0[~two]), s, weights
+    )
+    out_diagonal = np.concatenate([diagonal[kept], faces.quad])
+    return Sqrt2Result(out_vertices, out_corners, out_offsets, parents, out_diagonal)
+
+
+class _Regions(NamedTuple):
+    """R's faces and the kept faces (outside R) as CSR selections of the input."""
+
+    r_corner: np.ndarray | slice  # (C_R,) corners of R's faces, in order
+    r_offsets: np.ndarray  # (|R| + 1,)
+    kept_faces: np.ndarray  # (F - |R|,) ascending
+    kept_corner: np.ndarray  # corners of the kept faces, in order
+    kept_offsets: np.ndarray
+
+
+def _split_by_region(topo: Topology, offsets: np.ndarray, in_r: np.ndarray | None) -> _Regions:
+    if in_r is None:
+        none = np.empty(0, np.int64)
+        return _Regions(slice(None), offsets, none, none, np.zeros(1, np.int64))
+    r_corner, r_offsets = grouping.select_segments(offsets, in_r)
+    kept_corner, kept_offsets = grouping.select_segments(offsets, ~in_r)
+    return _Regions(r_corner, r_offsets, np.flatnonzero(~in_r), kept_corner, kept_offsets)
+
+
+class _EdgeFaces(NamedTuple):
+    """The faces one √2 step makes, one per edge touching R, in edge-key order."""
+
+    corners: np.ndarray  # (C_new,)
+    offsets: np.ndarray  # (n + 1,)
+    face: np.ndarray  # (n,) the R face holding the edge's emitted half-edge
+    other: np.ndarray  # (n,) the second parent (== face for a triangle)
+    quad: np.ndarray  # (n,) bool: a quad between two R faces
+
+
+def _new_faces(
+    topo: Topology, in_r: np.ndarray | None, edges: tuple[np.ndarray, ...], num_vertices: int
+) -> _EdgeFaces:
+    """The quad ``(a, p_F2, b, p_F1)`` or triangle ``(a, b, p_F)`` of every edge touching R.
+
+    ``edges`` is `_checked_edges`'s ``(h0, h1, two, a0, b0)``; face points are numbered
+    from ``num_vertices`` in the order of R's faces.
+    """
+    h0, h1, two, a0, b0 = edges
+    foc = topo.face_of_corner
+    num_faces = topo.num_faces
+    if in_r is None:
         face_point = np.arange(num_vertices, num_vertices + num_faces, dtype=np.int64)
         emit = slice(None)
         quad = two
         h, a, b = h0, a0, b0
-        r_corner, r_offsets = slice(None), offsets
-        kept_faces = np.empty(0, np.int64)
-        kept_corner, kept_offsets = kept_faces, np.zeros(1, np.int64)
     else:
-        r_faces = in_r
         face_point = np.full(num_faces, -1, dtype=np.int64)
         face_point[in_r] = num_vertices + np.arange(np.count_nonzero(in_r), dtype=np.int64)
         r0 = in_r[foc[h0]]
@@ -141,10 +188,6 @@ def sqrt2_step(
         h = np.where(own, h0[emit], h1[emit])
         a = np.where(own, a0[emit], b0[emit])
         b = np.where(own, b0[emit], a0[emit])
-        r_corner, r_offsets = grouping.select_segments(offsets, in_r)
-        kept_faces = np.flatnonzero(~in_r)
-        kept_corner, kept_offsets = grouping.select_segments(offsets, ~in_r)
-
     face = foc[h]
     other = foc[h1[emit]]  # F2 of an interior-R edge (meaningless elsewhere)
     p_own = face_point[face]
@@ -154,41 +197,44 @@ def sqrt2_step(
     if quad.all():
         new[:, 1] = face_point[other]
         new[:, 2] = b
-        new_corners = new.reshape(-1)
-        new_offsets = np.arange(0, 4 * len(face) + 1, 4, dtype=np.int64)
-        other_parent = other
-    else:  # triangles (a, b, p_F): slot 1 holds b, slot 2 p_F, slot 3 is dropped
-        new[:, 1] = np.where(quad, face_point[other], b)
-        new[:, 2] = np.where(quad, b, p_own)
-        slot = np.ones(new.shape, dtype=bool)
-        slot[:, 3] = quad
-        new_corners = new[slot]
-        new_offsets = grouping.sizes_to_offsets(3 + quad.astype(np.int64))
-        other_parent = np.where(quad, other, face)
+        offsets = np.arange(0, 4 * len(face) + 1, 4, dtype=np.int64)
+        return _EdgeFaces(new.reshape(-1), offsets, face, other, quad)
+    # triangles (a, b, p_F): slot 1 holds b, slot 2 p_F, slot 3 is dropped
+    new[:, 1] = np.where(quad, face_point[other], b)
+    new[:, 2] = np.where(quad, b, p_own)
+    slot = np.ones(new.shape, dtype=bool)
+    slot[:, 3] = quad
+    offsets = grouping.sizes_to_offsets(3 + quad.astype(np.int64))
+    return _EdgeFaces(new[slot], offsets, face, np.where(quad, other, face), quad)
 
-    if in_r is None:
-        out_corners, out_offsets = new_corners, new_offsets
-    else:
-        out_corners = np.concatenate([corners[kept_corner], new_corners])
-        out_offsets = np.concatenate([kept_offsets, kept_offsets[-1] + new_offsets[1:]])
-    parents = np.empty((len(kept_faces) + len(face), 2), dtype=np.int64)
-    parents[: len(kept_faces)] = kept_faces[:, None]
-    parents[len(kept_faces) :, 0] = face
-    parents[len(kept_faces) :, 1] = other_parent
-    out_diagonal = np.concatenate([diagonal[kept_faces], quad])
 
-    # ---- geometry -------------------------------------------------------------------
-    # One pass per coordinate: the values at R's corners give the face sums and, read
-    # at each corner's successor, the 1-ring sums of the vertex rule.
-    r_vertex = corners[r_corner]
+def _new_positions(
+    vertices: np.ndarray,
+    topo: Topology,
+    in_r: np.ndarray | None,
+    diagonal: np.ndarray,
+    regions: _Regions,
+    on_boundary: np.ndarray,
+    s: float,
+    weights: dict[int, float],
+) -> np.ndarray:
+    """(V + |R|, 3) the old vertices under the vertex rule, then R's face points.
+
+    ``on_boundary`` lists the vertices of the mesh-boundary edges, which stay put.
+    One pass per coordinate: the values at R's corners give the face sums and, read
+    at each corner's successor, the 1-ring sums of the vertex rule.
+    """
+    corners, offsets = topo.corners, topo.offsets
+    num_vertices = len(vertices)
+    r_vertex = corners[regions.r_corner]
+    r_offsets = regions.r_offsets
     r_sizes = np.diff(r_offsets)
-    r_next = nxt if in_r is None else grouping.next_in_segment(r_offsets)
+    r_next = topo.next_corner if in_r is None else grouping.next_in_segment(r_offsets)
     out_vertices = np.empty((num_vertices + len(r_sizes), 3))
     moved, points = out_vertices[:num_vertices], out_vertices[num_vertices:]
     moved[:] = vertices
     if s > 0.0:
-        boundary = h0[~two]
-        fixed = np.concatenate([corners[boundary], corners[nxt[boundary]], corners[kept_corner]])
+        fixed = np.concatenate([on_boundary, corners[regions.kept_corner]])
         moving, keep_w, ring_w = _vertex_weights(r_vertex, fixed, num_vertices, s, weights)
     for k in range(3):
         coord = np.ascontiguousarray(vertices[:, k])
@@ -198,6 +244,7 @@ def sqrt2_step(
             ring = np.bincount(r_vertex, weights=at_corner.take(r_next), minlength=num_vertices)
             moved[moving, k] = keep_w * coord[moving] + ring_w * ring[moving]
     if s < 1.0:
+        r_faces = slice(None) if in_r is None else in_r
         flat = np.flatnonzero(diagonal[r_faces])
         if len(flat):
             start = offsets[:-1][r_faces][flat]
@@ -205,7 +252,81 @@ def sqrt2_step(
                 vertices.take(corners[start], axis=0) + vertices.take(corners[start + 2], axis=0)
             )
             points[flat] = mid if s == 0.0 else (1.0 - s) * mid + s * points[flat]
-    return Sqrt2Result(out_vertices, out_corners, out_offsets, parents, out_diagonal)
+    return out_vertices
+
+
+def subdivide(
+    vertices: np.ndarray,
+    corners: np.ndarray,
+    offsets: np.ndarray,
+    diagonal: np.ndarray,
+    region: np.ndarray | None = None,
+    levels: int = 1,
+    smoothness: float = 1.0,
+    beta: Mapping[int, float] | None = None,
+    max_faces: int = 2_000_000,
+    topology: Topology | None = None,
+) -> Iterator[Sqrt2Result]:
+    """``levels`` √2 steps on ``region``, each refining the faces the previous step made.
+
+    Every argument and the face budget are checked here, before any work; the
+    steps then run one by one as the returned iterator is consumed, so a caller
+    can carry per-face data (labels) across each step's ``parents``.
+
+    Parameters
+    ----------
+    vertices, corners, offsets, diagonal, smoothness, beta, topology : as for `sqrt2_step`
+    region : (F,) bool mask or (k,) int face indices; None refines every face
+    levels : int >= 0
+    max_faces : int, the most faces the final mesh may have
+
+    Returns
+    -------
+    Iterator of the ``levels`` `Sqrt2Result`, in order.
+
+    Raises
+    ------
+    MeshTooLargeError
+        The final face count, predicted exactly by `predict_num_faces`, exceeds
+        ``max_faces``.
+    """
+    levels = count(levels, "levels", 0)
+    count(max_faces, "max_faces", 0)
+    check_smoothness(smoothness)
+    check_beta(beta)
+    if levels == 0:
+        return iter(())
+    topo = Topology(len(vertices), corners, offsets) if topology is None else topology
+    in_r = _region_mask(region, len(offsets) - 1)
+    predicted = predict_num_faces(topo, in_r, levels)
+    if predicted > max_faces:
+        raise MeshTooLargeError(
+            f"max_faces: {levels} levels would make {predicted} faces, over max_faces={max_faces}"
+        )
+    return _steps(vertices, corners, offsets, diagonal, in_r, levels, smoothness, beta, topo)
+
+
+def _steps(
+    vertices: np.ndarray,
+    corners: np.ndarray,
+    offsets: np.ndarray,
+    diagonal: np.ndarray,
+    in_r: np.ndarray | None,
+    levels: int,
+    smoothness: float,
+    beta: Mapping[int, float] | None,
+    topology: Topology,
+) -> Iterator[Sqrt2Result]:
+    """The level loop of `subdivide`: a step's new faces (after its kept ones) are the next R."""
+    for _ in range(levels):
+        step = sqrt2_step(vertices, corners, offsets, diagonal, in_r, smoothness, beta, topology)
+        yield step
+        vertices, corners, offsets = step.vertices, step.corners, step.offsets
+        diagonal, topology = step.diagonal, Topology(len(vertices), corners, offsets)
+        if in_r is not None:
+            kept = len(in_r) - int(np.count_nonzero(in_r))
+            in_r = np.zeros(len(offsets) - 1, dtype=bool)
+            in_r[kept:] = True
 
 
 def predict_num_faces(topology: Topology, region: np.ndarray | None = None, levels: int = 1) -> int:
@@ -227,9 +348,7 @@ def predict_num_faces(topology: Topology, region: np.ndarray | None = None, leve
     -------
     int
     """
-    if isinstance(levels, bool) or not isinstance(levels, (int, np.integer)) or levels < 0:
-        raise ValueError(f"levels: must be an integer >= 0, got {levels!r}")
-    if levels == 0:
+    if count(levels, "levels", 0) == 0:
         return topology.num_faces
     in_r = _region_mask(region, topology.num_faces)
     if in_r is None:
@@ -292,6 +411,11 @@ def check_beta(beta: Mapping[int, float] | None) -> dict[int, float]:
 # ---- helpers ------------------------------------------------------------------------
 
 
+def _boundary_vertices(topo: Topology, half_edges: np.ndarray) -> np.ndarray:
+    """(2 B,) int64 both end vertices of the given (B,) half-edges."""
+    return np.concatenate([topo.corners[half_edges], topo.corners[topo.next_corner[half_edges]]])
+
+
 def _vertex_weights(
     tail: np.ndarray, fixed: np.ndarray, num_vertices: int, s: float, weights: dict[int, float]
 ) -> tuple[np.ndarray | slice, np.ndarray, np.ndarray]:
@@ -342,21 +466,7 @@ def _region_mask(region: np.ndarray | None, num_faces: int) -> np.ndarray | None
         if num_faces == 0:
             raise EmptySelectionError("region: the mesh has no faces")
         return None
-    region = np.asarray(region)
-    if region.dtype == bool:
-        if region.shape != (num_faces,):
-            raise ValueError(f"region: mask must have shape ({num_faces},), got {region.shape}")
-        mask = region
-    elif np.issubdtype(region.dtype, np.integer) and region.ndim == 1:
-        if len(region) and (region.min() < 0 or region.max() >= num_faces):
-            raise ValueError(f"region: face indices must lie in [0, {num_faces})")
-        mask = np.zeros(num_faces, dtype=bool)
-        mask[region] = True
-    else:
-        raise ValueError(f"region: expected a bool mask or int indices, got {region.dtype}")
-    if not mask.any():
-        raise EmptySelectionError("region: no face to subdivide")
-    return mask
+    return region_mask(region, num_faces)
 
 
 def _checked_edges(topo: Topology, sizes: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -369,22 +479,10 @@ def _checked_edges(topo: Topology, sizes: np.ndarray) -> tuple[np.ndarray, ...]:
     if len(sizes) and sizes.min() < 3:
         f = int(np.argmax(sizes < 3))
         raise InvalidFaceError(f"corners: face {f} has {sizes[f]} corners, fewer than 3")
-    count = topo.edge_face_count
-    if len(count) and count.max() > 2:
-        e = int(np.argmax(count > 2))
-        raise NonManifoldError(
-            f"corners: edge {tuple(topo.edges[e].tolist())} has {count[e]} faces (non-manifold)"
-        )
+    topo.check_edges("corners")
     ec = topo.edge_corners
     h0 = ec[:, 0]
-    two = count == 2
+    two = topo.edge_face_count == 2
     h1 = np.where(two, ec[:, 1], h0)
     a0 = topo.corners[h0]
-    same = two & (topo.corners[h1] == a0)
-    if same.any():
-        e = int(np.argmax(same))
-        raise OrientationError(
-            f"corners: faces {topo.face_of_corner[h0[e]]} and {topo.face_of_corner[h1[e]]} "
-            f"traverse edge {tuple(topo.edges[e].tolist())} in the same direction"
-        )
     return h0, h1, two, a0, topo.corners[topo.next_corner[h0]]

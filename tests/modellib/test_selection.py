@@ -108,19 +108,19 @@ def test_hierarchy_names_and_nearest_named_ancestor():
 def test_anonymous_selections_release_their_labels():
     m = Model.box(cells=(2, 2, 2))
     m.select(name="kept")
-    before = m._labels.copy()
+    before = m.labels.bits.copy()
     tmp = m.select(x=(0, 0.5))
     assert tmp.num_faces > 0
     del tmp
     gc.collect()
-    np.testing.assert_array_equal(m._labels, before)
+    np.testing.assert_array_equal(m.labels.bits, before)
     again = m.select(x=(0, 0.5))
     again.release()
     with pytest.raises(SelectionError, match="released"):
         again.num_faces  # noqa: B018
     for _ in range(200):  # bits are reused, so the bitset does not grow
         m.select(x=(0, 0.5))
-    assert m._labels.shape[1] == 1
+    assert m.labels.bits.shape[1] == 1
 
 
 def test_set_operations_are_anonymous_and_correct():

@@ -490,7 +490,7 @@ def test_refine_until_reaches_the_threshold_flat():
     toe = m.select(z=(0.99, 1.0), name="toe")
     assert toe.num_faces == 2
     others = ~toe.face_mask()
-    levels = toe.refine_until(30)
+    levels = m.refine_until(toe, 30)
     assert toe.num_faces >= 30 and levels >= 1
     # one level fewer was not enough: the count before the last level is below 30
     check = Model.box(size=(2, 1, 1), cells=(2, 1, 1))
@@ -500,9 +500,9 @@ def test_refine_until_reaches_the_threshold_flat():
     assert m.signed_volume() == pytest.approx(2.0, rel=1e-12)
     assert m.is_closed() and m.is_consistently_oriented()
     assert m.num_faces == int(others.sum()) + toe.num_faces
-    assert toe.refine_until(toe.num_faces) == 0
+    assert m.refine_until(toe, toe.num_faces) == 0
     with pytest.raises(ThresholdNotReachedError, match="min_faces"):
-        toe.refine_until(10**6, max_levels=2)
+        m.refine_until(toe, 10**6, max_levels=2)
     for bad in (
         {"min_faces": 0},
         {"min_faces": 2.5},
@@ -510,7 +510,7 @@ def test_refine_until_reaches_the_threshold_flat():
         {"min_faces": 5, "max_levels": -1},
     ):
         with pytest.raises(ValueError):
-            toe.refine_until(**bad)
+            m.refine_until(toe, **bad)
 
 
 # ---- bad input ---------------------------------------------------------------------
