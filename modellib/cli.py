@@ -1,12 +1,12 @@
-"""The ``procmod`` command line: list recipes, print a schema, build a model to a file.
+"""The library's command line: list recipes, print a schema, build a model to a file.
 
-``procmod recipes`` lists the registered recipes, ``procmod schema NAME`` prints
-a recipe's parameter JSON schema, ``procmod build NAME --set k=v -o FILE``
-writes a model in any format of `modellib.export.FORMATS` and ``procmod serve``
-runs the web service. Each subcommand is
-one entry of `COMMANDS` (an ``add_arguments`` and a ``run`` function); a command
-that needs the web service imports ``service`` inside its ``run``, so the
-library never imports it. Also runnable as ``python -m modellib``.
+``recipes`` lists the registered recipes, ``schema NAME`` prints a recipe's
+parameter JSON schema and ``build NAME --set k=v -o FILE`` writes a model in
+any format of `modellib.export.FORMATS`. Each subcommand is one entry of
+`COMMANDS` (an ``add_arguments`` and a ``run`` function); `main` runs a table
+of them, so a program on top of the library can mount these commands beside its
+own (the ``procmod`` console script of `service.cli` adds ``serve``). Runnable
+as ``python -m modellib``; the library knows nothing of the web service.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -155,26 +155,6 @@ def _format_of(output: str | None) -> str:
     return next((f.name for f in FORMATS.values() if f.extension == suffix), "glb")
 
 
-# ---- procmod serve --------------------------------------------------------------------
-
-
-def _serve_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--host", help="interface to bind (default: PROCMOD_HOST)")
-    parser.add_argument("--port", type=int, help="TCP port (default: PROCMOD_PORT)")
-    parser.add_argument("--workers", type=int, help="uvicorn workers (default: PROCMOD_WORKERS)")
-    parser.add_argument("--check", action="store_true", help="probe /healthz and exit 0 or 1")
-
-
-def _serve_run(args: argparse.Namespace) -> int:
-    from service.__main__ import main as serve  # the library itself never imports service
-
-    argv = [
-        f"--{k}={v}" for k in ("host", "port", "workers") if (v := getattr(args, k)) is not None
-    ]
-    serve([*argv, "--check"] if args.check else argv)
-    return EXIT_OK
-
-
 # ---- shared --------------------------------------------------------------------------
 
 
@@ -189,27 +169,30 @@ COMMANDS: dict[str, Command] = {
     "recipes": Command("list the registered recipes", _recipes_arguments, _recipes_run),
     "schema": Command("print a recipe's parameter JSON schema", _schema_arguments, _schema_run),
     "build": Command("build a model and write it to a file", _build_arguments, _build_run),
-    "serve": Command("run the web service (python -m service)", _serve_arguments, _serve_run),
 }
 
 
-def parser() -> argparse.ArgumentParser:
-    """The argument parser with one subparser per entry of `COMMANDS`."""
+def parser(commands: Mapping[str, Command] = COMMANDS) -> argparse.ArgumentParser:
+    """The argument parser with one subparser per entry of ``commands``."""
     top = argparse.ArgumentParser(
         prog="procmod", description="Procedural 3D models from parameterised recipes."
     )
     top.add_argument("--version", action="version", version=f"procmod {__version__}")
     sub = top.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for name, command in COMMANDS.items():
+    for name, command in commands.items():
         command.add_arguments(sub.add_parser(name, help=command.help, description=command.help))
     return top
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run ``procmod`` with ``argv`` (default: ``sys.argv[1:]``); returns the exit status."""
-    args = parser().parse_args(argv)
+def main(argv: Sequence[str] | None = None, commands: Mapping[str, Command] = COMMANDS) -> int:
+    """Run one of ``commands`` as ``argv`` (default: ``sys.argv[1:]``) names it.
+
+    Returns the exit status: `EXIT_OK`, `EXIT_FAILED`, or `EXIT_USAGE` for a
+    `UsageError` (argparse itself exits with 2 for malformed arguments).
+    """
+    args = parser(commands).parse_args(argv)
     try:
-        return COMMANDS[args.command].run(args)
+        return commands[args.command].run(args)
     except UsageError as err:
         print(f"procmod {args.command}: {err}", file=sys.stderr)
         return EXIT_USAGE

@@ -1,11 +1,14 @@
-"""The ``procmod`` command line: recipes, schema, build, errors, and its entry points."""
+"""The library's command line (``python -m modellib``): recipes, schema, build, errors.
+
+The ``procmod`` console script mounts these commands beside ``serve``; it is
+tested in ``tests/service/test_console_script.py``.
+"""
 
 from __future__ import annotations
 
 import json
 import subprocess
 import sys
-import tomllib
 from pathlib import Path
 
 import pytest
@@ -137,23 +140,15 @@ def test_python_dash_m_runs_the_cli():
     assert [line.split()[0] for line in run.stdout.splitlines()] == NAMES
 
 
-def test_console_script_is_declared():
-    scripts = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
-    module, _, attr = scripts["procmod"].partition(":")
-    assert (module, attr) == ("modellib.cli", "main")
-    assert getattr(cli, attr) is cli.main
-
-
-def test_registry_is_not_empty():
-    assert NAMES, "no recipe registered: the parametrised CLI tests have no cases"
-
-
-def test_serve_check_probes_the_service():
-    import subprocess
-    import sys
-
-    # nothing listens on port 1, so the health probe fails with status 1
-    done = subprocess.run(
-        [sys.executable, "-m", "modellib", "serve", "--check", "--port", "1"], timeout=60
+def test_the_library_cli_has_no_web_command_and_imports_no_web_package():
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(["serve"])
+    assert exit_info.value.code == 2  # not one of the library's commands
+    code = "import json, sys, modellib.cli; print(json.dumps(sorted(sys.modules)))"
+    run = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120
     )
-    assert done.returncode == 1
+    assert run.returncode == 0, run.stderr
+    loaded = {name.partition(".")[0] for name in json.loads(run.stdout)}
+    assert {"modellib", "numpy"} <= loaded
+    assert loaded.isdisjoint({"service", "fastapi", "starlette", "uvicorn"})

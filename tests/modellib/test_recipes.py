@@ -20,6 +20,11 @@ from modellib.recipes import UnknownRecipeError
 NAMES = recipes.names()
 
 
+def test_registry_is_not_empty():
+    """The one guard for every test parametrised over the registry, here and elsewhere."""
+    assert NAMES, "no recipe registered: the registry-parametrised tests have no cases"
+
+
 def params_strategy(recipe: recipes.Recipe) -> st.SearchStrategy[dict]:
     """Draw values within each field's bounds (cross-field checks may still reject)."""
     fields = {}
@@ -45,6 +50,7 @@ def test_build_is_deterministic(name):
     a, b = recipes.build(name), recipes.build(name)
     np.testing.assert_array_equal(a.vertices, b.vertices)
     np.testing.assert_array_equal(a.corners, b.corners)
+    np.testing.assert_array_equal(a.offsets, b.offsets)
     assert a.hierarchy() == b.hierarchy()
     for part in a.selections:
         np.testing.assert_array_equal(

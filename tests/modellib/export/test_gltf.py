@@ -255,11 +255,6 @@ def test_same_model_same_bytes(make_figure):
     assert to_glb(model, metadata=META) == to_glb(model.copy(), metadata=META) == first
 
 
-@pytest.mark.parametrize("name", recipes.names())
-def test_recipe_bytes_are_deterministic(name):
-    assert to_glb(recipes.build(name)) == to_glb(recipes.build(name))
-
-
 def test_gltf_json_embeds_the_same_buffer(figure):
     glb_doc, blob, _ = parse_glb(to_glb(figure, metadata=META))
     doc = json.loads(to_gltf(figure, metadata=META))
@@ -304,7 +299,3 @@ def test_trimesh_reads_every_recipe(name):
     model = recipes.build(name)
     scene = trimesh.load(io.BytesIO(to_glb(model, metadata={"recipe": name})), file_type="glb")
     check_trimesh_scene(scene, model, name if name not in model.selections else "all")
-
-
-def test_registry_has_recipes_to_export():
-    assert recipes.names(), "the recipe-parametrised export tests have no cases"
