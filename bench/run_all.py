@@ -26,6 +26,16 @@ AREAS = [
 ]
 PACKAGES = ["numpy", "scipy", "trimesh", "pygltflib", "fastapi", "uvicorn", "pydantic"]
 REPORT = Path(__file__).with_name("REPORT.md")
+#: Heading of the report's hand-written tail (one-off measurements behind design
+#: choices); a new run keeps it as it stands.
+BY_HAND = "## Measured by hand"
+
+
+def by_hand(report: Path) -> list[str]:
+    """The hand-written tail of an existing report, from `BY_HAND` on (or nothing)."""
+    text = report.read_text() if report.exists() else ""
+    at = text.find(BY_HAND)
+    return [] if at < 0 else ["", text[at:].rstrip("\n")]
 
 
 def machine_line() -> str:
@@ -102,6 +112,7 @@ def main(argv: list[str] | None = None) -> None:
             print(f"   {r['name']}: {_cell(r['figure'])} {r.get('unit', '')}", flush=True)
         lines += [f"## {title}", "", *table(rows), ""]
     lines.append(f"Total benchmark time: {time.perf_counter() - started:.0f} s.")
+    lines += by_hand(args.output)
     args.output.write_text("\n".join(lines) + "\n")
     print(f"wrote {args.output}")
 
