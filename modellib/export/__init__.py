@@ -15,6 +15,7 @@ from ..errors import ExportError
 from .formats import to_obj, to_ply, to_stl
 from .gltf import to_glb, to_gltf
 from .parts import CREASE_ANGLE, PartMeshes, Parts, assign_parts, split_parts
+from .usd import to_usdz
 
 if TYPE_CHECKING:
     from ..model import Model
@@ -38,6 +39,7 @@ FORMATS: dict[str, Format] = {
         Format("obj", "model/obj", ".obj", to_obj),
         Format("stl", "model/stl", ".stl", to_stl),
         Format("ply", "application/ply", ".ply", to_ply),
+        Format("usdz", "model/vnd.usdz+zip", ".usdz", to_usdz),
     )
 }
 
@@ -74,4 +76,5 @@ __all__ = [
     "to_obj",
     "to_ply",
     "to_stl",
+    "to_usdz",
 ]

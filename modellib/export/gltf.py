@@ -20,7 +20,6 @@ Extras (free JSON the viewer and other tools read):
 from __future__ import annotations
 
 import base64
-import colorsys
 import json
 import struct
 from collections.abc import Mapping
@@ -36,6 +35,7 @@ from .parts import (
     Parts,
     assign_parts,
     check_metadata,
+    part_material,
     part_meshes,
     root_name,
 )
@@ -55,8 +55,6 @@ _INDEX_TYPES = (
     (0xFFFF, np.uint16, gl.UNSIGNED_SHORT),
     (0xFFFFFFFF, np.uint32, gl.UNSIGNED_INT),
 )
-_ROOT_COLOR = (0.8, 0.8, 0.8)
-_GOLDEN = 0.6180339887498949
 
 
 def to_glb(
@@ -229,19 +227,13 @@ def _view(offset: int, length: int, target: int) -> gl.BufferView:
 
 
 def _material(name: str, part: int) -> gl.Material:
-    """A matte PBR material; part colours step around the hue circle by the golden ratio."""
-    if part == 0:
-        srgb = _ROOT_COLOR
-    else:
-        srgb = colorsys.hsv_to_rgb((part * _GOLDEN) % 1.0, 0.45, 0.9)
-    linear = [round(_srgb_to_linear(c), 4) for c in srgb]
+    """The glTF form of `part_material`: a matte PBR material with its colour."""
+    look = part_material(part)
     return gl.Material(
         name=name,
         pbrMetallicRoughness=gl.PbrMetallicRoughness(
-            baseColorFactor=[*linear, 1.0], metallicFactor=0.0, roughnessFactor=0.6
+            baseColorFactor=[*look.color, 1.0],
+            metallicFactor=look.metallic,
+            roughnessFactor=look.roughness,
         ),
     )
-
-
-def _srgb_to_linear(c: float) -> float:
-    return c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4

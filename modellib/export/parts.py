@@ -6,11 +6,12 @@ exactly one part, its most specific named selection (`assign_parts`). Each part
 is then cut into a triangle mesh of its own whose vertices are split where the
 surface has a crease, so box edges stay sharp and subdivided surfaces stay
 smooth (`split_parts`). It also holds what every writer shares: the check of
-the ``metadata`` mapping and the root part's name.
+the ``metadata`` mapping, the root part's name and each part's material.
 """
 
 from __future__ import annotations
 
+import colorsys
 import json
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -35,6 +36,9 @@ ROOT_NAME = "model"
 RESERVED_ROOT_NAME = "all"
 #: Normal given to a vertex whose faces all have zero area.
 _FALLBACK_NORMAL = (0.0, 1.0, 0.0)
+#: sRGB colour of the root part; the others step around the hue circle by the golden ratio.
+_ROOT_COLOR = (0.8, 0.8, 0.8)
+_GOLDEN = 0.6180339887498949
 
 
 @dataclass(frozen=True)
@@ -68,6 +72,37 @@ class Parts:
     def children(self, part: int) -> list[int]:
         """The child parts of ``part``, in order."""
         return [int(i) for i in np.flatnonzero(self.parents == part)]
+
+
+@dataclass(frozen=True)
+class PartMaterial:
+    """A matte PBR material, the same in every format.
+
+    Attributes
+    ----------
+    color : (3,) float linear RGB base colour, rounded to 4 decimals
+    metallic : float
+    roughness : float
+    """
+
+    color: tuple[float, float, float]
+    metallic: float = 0.0
+    roughness: float = 0.6
+
+
+def part_material(part: int) -> PartMaterial:
+    """The material of part ``part``: light grey for the root (part 0), else a hue step.
+
+    Part ``p > 0`` has hue ``p * golden ratio`` (mod 1), saturation 0.45 and value 0.9,
+    so neighbouring part numbers get well-separated colours.
+    """
+    srgb = _ROOT_COLOR if part == 0 else colorsys.hsv_to_rgb((part * _GOLDEN) % 1.0, 0.45, 0.9)
+    r, g, b = (round(_srgb_to_linear(c), 4) for c in srgb)
+    return PartMaterial(color=(r, g, b))
+
+
+def _srgb_to_linear(c: float) -> float:
+    return c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4
 
 
 def check_metadata(metadata: Mapping[str, Any] | None) -> dict[str, Any] | None:
