@@ -1,111 +1,22 @@
-// App wiring: loads the recipe list and schemas from the service, builds the parameter
-// panel, posts parameters and shows the returned GLB, keeps the URL in step with the
-// state, shows stats and errors, and exposes `window.procmod` for browser tests.
-//
-// Regeneration is single-flight with a latest-wins slot: while one request is out,
-// newer edits overwrite one pending request, sent when the first returns. So responses
-// arrive in request order and an out-of-date model can never replace a newer one, and
-// a dragged slider cannot flood the server.
+// App wiring: loads the recipes from the service (client.js), builds the parameter panel
+// (gui.js), sends parameters through a RequestQueue (queue.js) and shows the returned GLB
+// (viewer.js, parts.js), keeps the URL in step with the state, shows stats and errors,
+// and exposes `window.procmod` for browser tests. The hash #preserve-drawing-buffer (the
+// browser tests set it) keeps the canvas readable after a frame, for screenshots.
 
+import {
+	HttpError, Reconnect, ServerBusy, ServerLost, fetchModel, fieldErrors, getRecipe, getRecipes, modelStats, modelUrl, postModel,
+} from './client.js';
 import { ParamPanel, parseFieldValue, schemaFields } from './gui.js';
 import { PartTree, partName } from './parts.js';
+import { RequestQueue } from './queue.js';
 import { Viewer, disposeObject } from './viewer.js';
 
 const DEBOUNCE_MS = 150;
-const REQUEST_TIMEOUT_MS = 60_000;
-const RETRY_MIN_MS = 1_000;
-const RETRY_MAX_MS = 10_000;
-const LOST_STATUSES = new Set( [ 502, 503, 504 ] );
 const DOWNLOAD_FORMATS = [ 'glb', 'obj', 'stl' ];
+const PRESERVE_DRAWING_BUFFER = location.hash === '#preserve-drawing-buffer';
 
 const $ = ( selector ) => document.querySelector( selector );
-const api = ( path ) => new URL( `api/${path}`, document.baseURI ).href;
-const sleep = ( ms ) => new Promise( ( resolve ) => setTimeout( resolve, ms ) );
-
-/** The server could not be reached, or a proxy in front of it says it is down. */
-class ServerLost extends Error {}
-
-/** The server is up but the build outlived its request timeout (503 with a JSON detail). */
-class ServerBusy extends Error {
-
-	constructor( detail, retryAfter ) {
-
-		super( detail );
-		this.retryAfter = retryAfter;
-
-	}
-
-}
-
-/** The server answered with an error status; `detail` is the body's `detail`. */
-class HttpError extends Error {
-
-	constructor( status, detail ) {
-
-		super( typeof detail === 'string' ? detail : `HTTP ${status}` );
-		this.status = status;
-		this.detail = detail;
-
-	}
-
-}
-
-async function request( url, options = {} ) {
-
-	let response;
-	try {
-
-		response = await fetch( url, { ...options, signal: AbortSignal.timeout( REQUEST_TIMEOUT_MS ) } );
-
-	} catch ( error ) {
-
-		throw new ServerLost( error.name === 'TimeoutError'
-			? `no answer in ${REQUEST_TIMEOUT_MS / 1000} s` : 'cannot connect' );
-
-	}
-	if ( response.ok ) return response;
-	let detail;
-	try {
-
-		detail = ( await response.json() ).detail;
-
-	} catch { /* not JSON: a proxy's page, or none */ }
-	if ( response.status === 503 && detail !== undefined ) {
-
-		throw new ServerBusy( String( detail ), Number( response.headers.get( 'Retry-After' ) ) || RETRY_MIN_MS / 1000 );
-
-	}
-	if ( LOST_STATUSES.has( response.status ) ) throw new ServerLost( `HTTP ${response.status}` );
-	throw new HttpError( response.status, detail ?? response.statusText );
-
-}
-
-/** `Server-Timing: build;dur=12.3, encode;dur=4.5` → {build: 12.3, encode: 4.5}. */
-function parseServerTiming( header ) {
-
-	const timings = {};
-	for ( const metric of ( header ?? '' ).split( ',' ) ) {
-
-		const [ name, ...fields ] = metric.trim().split( ';' );
-		const dur = fields.map( ( f ) => f.trim() ).find( ( f ) => f.startsWith( 'dur=' ) );
-		if ( name && dur ) timings[ name ] = Number( dur.slice( 4 ) );
-
-	}
-	return timings;
-
-}
-
-/** The content key of a response: ETag without quotes, else the Content-Location stem. */
-function contentKey( headers ) {
-
-	const etag = headers.get( 'ETag' )?.replace( /^W\//, '' ).replace( /"/g, '' );
-	if ( etag ) return etag;
-	const location = headers.get( 'Content-Location' );
-	return location ? location.split( '/' ).pop().replace( /\.[^.]+$/, '' ) : null;
-
-}
-
-const optionalInt = ( text ) => ( text === null ? null : Number( text ) );
 
 // ---------------------------------------------------------------------------------
 // State
@@ -114,7 +25,9 @@ const state = {
 	recipes: [], // from GET /api/recipes
 	recipe: null, // name of the chosen recipe
 	version: null, // its version
+	fields: [], // its parameter fields, from the schema
 	params: {}, // current control values
+	linkNotes: [], // problems with the opened link, shown until the user edits
 	shown: null, // {recipe, params, key} of the model in the view
 	selectedPart: null, // name of the selected part
 };
@@ -125,19 +38,9 @@ const stats = {
 	buildMs: null, encodeMs: null, cache: null, etag: null, key: null,
 };
 
-let fields = [];
-let linkNotes = []; // problems with the opened link, shown until the user edits
-let generation = 0; // bumped on each recipe load; a job from an older one is dropped
 let frameNext = true; // frame the camera on the first model of a recipe
-let pending = null; // the newest unsent job: {recipe, body, generation}
-let inFlight = false;
-let lastJob = null; // "recipe\nbody" of the last job sent, to skip repeats
-let debounce = null; // timer of a provisional change waiting to be sent
-let outcome = 'ready';
 let settle = null;
 let ready = null;
-let probing = false; // waitForServer's loop is running
-const resumes = new Map(); // what to redo once the server answers again, by kind
 
 function setStatus( status ) {
 
@@ -155,10 +58,24 @@ function setStatus( status ) {
 
 }
 
+const queue = new RequestQueue( {
+	run: generate,
+	// A retry sends the current parameters, never this job's (they may be older).
+	onError: ( error, job ) => failed( error, 'model', () => queue.isCurrent( job ) && send() ),
+	isFinal: ( error ) => error instanceof HttpError,
+	onBusy: () => setStatus( 'loading' ),
+	onIdle: ( outcome ) => setStatus( outcome ),
+	delayMs: DEBOUNCE_MS,
+} );
+const reconnect = new Reconnect( () => hideBanner( 'lost' ) );
+
 // ---------------------------------------------------------------------------------
 // Views
 
-const viewer = new Viewer( $( '#view' ), { onPick: ( mesh ) => selectPart( tree.partOf( mesh ) ) } );
+const viewer = new Viewer( $( '#view' ), {
+	onPick: ( mesh ) => selectPart( tree.partOf( mesh ) ),
+	preserveDrawingBuffer: PRESERVE_DRAWING_BUFFER,
+} );
 const tree = new PartTree( $( '#parts' ), ( part ) => selectPart( part ) );
 const panel = new ParamPanel( $( '#panel' ), ( params, final ) => paramsChanged( params, final ) );
 
@@ -209,8 +126,8 @@ function hideBanner( kind ) {
 function writeUrl() {
 
 	const query = new URLSearchParams( { recipe: state.recipe } );
-	for ( const field of fields ) query.set( field.name, String( state.params[ field.name ] ) );
-	history.replaceState( null, '', `${location.pathname}?${query}` );
+	for ( const field of state.fields ) query.set( field.name, String( state.params[ field.name ] ) );
+	history.replaceState( null, '', `${location.pathname}?${query}${location.hash}` );
 
 }
 
@@ -220,7 +137,7 @@ function paramsFromUrl( defaults ) {
 	const query = new URLSearchParams( location.search );
 	const params = { ...defaults };
 	const unreadable = [];
-	for ( const field of fields ) {
+	for ( const field of state.fields ) {
 
 		if ( ! query.has( field.name ) ) continue;
 		const value = parseFieldValue( field, query.get( field.name ) );
@@ -240,7 +157,7 @@ async function start() {
 	setStatus( 'loading' );
 	try {
 
-		state.recipes = await ( await request( api( 'recipes' ) ) ).json();
+		state.recipes = await getRecipes();
 
 	} catch ( error ) {
 
@@ -270,7 +187,7 @@ async function loadRecipe( name, { fromUrl = false, notes = [] } = {} ) {
 	let recipe;
 	try {
 
-		recipe = await ( await request( api( `recipes/${encodeURIComponent( name )}` ) ) ).json();
+		recipe = await getRecipe( name );
 
 	} catch ( error ) {
 
@@ -278,24 +195,20 @@ async function loadRecipe( name, { fromUrl = false, notes = [] } = {} ) {
 		return;
 
 	}
-	generation += 1;
-	clearTimeout( debounce );
-	debounce = null;
-	pending = null;
-	lastJob = null;
+	queue.reset();
 	frameNext = true;
 	state.recipe = recipe.name;
 	state.version = recipe.version;
 	state.selectedPart = null;
 	$( '#recipe' ).value = recipe.name;
 	$( '#recipe-description' ).textContent = recipe.description ?? '';
-	fields = schemaFields( recipe.schema );
-	const defaults = Object.fromEntries( fields.map( ( field ) => [ field.name, field.default ] ) );
+	state.fields = schemaFields( recipe.schema );
+	const defaults = Object.fromEntries( state.fields.map( ( field ) => [ field.name, field.default ] ) );
 	const { params, unreadable } = fromUrl ? paramsFromUrl( defaults ) : { params: defaults, unreadable: [] };
 	state.params = params;
-	linkNotes = unreadable.length ? [ ...notes, `Ignored unreadable values in the link: ${unreadable.join( ', ' )}` ] : notes;
-	panel.build( recipe.title ?? recipe.name, fields, params );
-	panel.showErrors( new Map(), linkNotes );
+	state.linkNotes = unreadable.length ? [ ...notes, `Ignored unreadable values in the link: ${unreadable.join( ', ' )}` ] : notes;
+	panel.build( recipe.title ?? recipe.name, state.fields, params );
+	panel.showErrors( new Map(), state.linkNotes );
 	send();
 
 }
@@ -308,72 +221,26 @@ async function loadRecipe( name, { fromUrl = false, notes = [] } = {} ) {
 function paramsChanged( params, final ) {
 
 	state.params = params;
-	linkNotes = [];
-	if ( final ) {
-
-		clearTimeout( debounce );
-		debounce = null;
-		send();
-
-	} else {
-
-		setStatus( 'loading' );
-		debounce ??= setTimeout( () => {
-
-			debounce = null;
-			send();
-
-		}, DEBOUNCE_MS );
-
-	}
+	state.linkNotes = [];
+	if ( final ) send();
+	else queue.later( nextJob );
 
 }
 
-function send() {
+/** The job for the current state, as it is sent (the URL follows what was sent). */
+function nextJob() {
 
 	writeUrl();
-	pending = { recipe: state.recipe, body: JSON.stringify( state.params ), generation };
-	if ( ! inFlight ) pump();
+	const body = JSON.stringify( state.params );
+	return { id: `${state.recipe}\n${body}`, recipe: state.recipe, body };
 
 }
 
-async function pump() {
-
-	while ( pending ) {
-
-		const job = pending;
-		pending = null;
-		const id = `${job.recipe}\n${job.body}`;
-		if ( id === lastJob ) continue;
-		lastJob = id;
-		inFlight = true;
-		setStatus( 'loading' );
-		try {
-
-			outcome = await generate( job );
-
-		} catch ( error ) {
-
-			if ( ! ( error instanceof HttpError ) ) lastJob = null; // worth sending again
-			// A retry sends the current parameters, never this job's (they may be older).
-			outcome = failed( error, 'model', () => job.generation === generation && send() );
-
-		}
-		inFlight = false;
-
-	}
-	if ( ! debounce ) setStatus( outcome ); // else a provisional change is still to come
-
-}
+const send = () => queue.send( nextJob() );
 
 async function generate( job ) {
 
-	const url = api( `recipes/${encodeURIComponent( job.recipe )}/model?format=glb` );
-	const response = await request( url, {
-		method: 'POST',
-		headers: { 'Content-Type': 'application/json', Accept: 'model/gltf-binary' },
-		body: job.body,
-	} );
+	const response = await postModel( job.recipe, job.body, 'glb', 'model/gltf-binary' );
 	const bytes = await response.arrayBuffer();
 	let gltf;
 	try {
@@ -385,36 +252,25 @@ async function generate( job ) {
 		throw new Error( `could not read the model the server sent: ${error.message}` );
 
 	}
-	if ( job.generation !== generation ) {
+	if ( ! queue.isCurrent( job ) ) {
 
 		disposeObject( gltf.scene ); // the recipe changed while this was out
-		return outcome;
+		return queue.outcome;
 
 	}
 
-	const headers = response.headers;
-	const timings = parseServerTiming( headers.get( 'Server-Timing' ) );
-	stats.faces = optionalInt( headers.get( 'X-Face-Count' ) );
-	stats.vertices = optionalInt( headers.get( 'X-Vertex-Count' ) );
-	stats.buildMs = timings.build ?? null;
-	stats.encodeMs = timings.encode ?? null;
-	stats.cache = headers.get( 'X-Cache' );
-	stats.etag = headers.get( 'ETag' );
-	stats.key = contentKey( headers );
-
+	Object.assign( stats, modelStats( response.headers ) );
 	viewer.setContent( gltf.scene, { frame: frameNext } );
 	document.body.classList.add( 'has-model' );
 	frameNext = false;
-	const scene = viewer.sceneStats();
-	stats.triangles = scene.triangles;
-	stats.meshes = scene.meshes;
-	stats.sceneVertices = scene.vertices;
+	const { triangles, meshes, vertices: sceneVertices } = viewer.sceneStats();
+	Object.assign( stats, { triangles, meshes, sceneVertices } );
 	const associations = gltf.parser.associations;
 	tree.show( gltf.scene, ( object ) => associations.get( object )?.nodes !== undefined );
 	selectPart( state.selectedPart ? tree.find( state.selectedPart ) : null );
 
 	state.shown = { recipe: job.recipe, params: JSON.parse( job.body ), key: stats.key, asset: gltf.asset };
-	panel.showErrors( new Map(), linkNotes );
+	panel.showErrors( new Map(), state.linkNotes );
 	hideBanner( 'error' );
 	hideBanner( 'busy' );
 	showStats();
@@ -438,8 +294,7 @@ function failed( error, kind, retry ) {
 	} else if ( error instanceof ServerLost ) {
 
 		showBanner( 'lost', `Lost contact with the procmod server (${error.message}). Retrying…` );
-		resumes.set( kind, retry );
-		waitForServer();
+		reconnect.retry( kind, retry );
 
 	} else if ( error instanceof HttpError && error.status === 422 ) {
 
@@ -455,67 +310,11 @@ function failed( error, kind, retry ) {
 
 }
 
-function waitForServer() {
-
-	if ( probing ) return;
-	probing = true;
-	( async () => {
-
-		for ( let delay = RETRY_MIN_MS; ; delay = Math.min( 2 * delay, RETRY_MAX_MS ) ) {
-
-			await sleep( delay );
-			try {
-
-				await request( api( 'recipes' ), { cache: 'no-store' } );
-				break;
-
-			} catch { /* still gone */ }
-
-		}
-		probing = false;
-		hideBanner( 'lost' );
-		const actions = [ ...resumes.values() ];
-		resumes.clear();
-		for ( const action of actions ) action?.();
-
-	} )();
-
-}
-
-/** The field name that occurs first in `message` as a whole word, or undefined. */
-function firstNamed( message, names ) {
-
-	let best;
-	let bestAt = Infinity;
-	for ( const name of names ) {
-
-		const at = message.search( new RegExp( `\\b${name}\\b` ) );
-		if ( at >= 0 && at < bestAt ) [ best, bestAt ] = [ name, at ];
-
-	}
-	return best;
-
-}
-
-/**
- * Put 422 messages next to the controls they name (by `loc`, or for a model-level
- * error the first field named in the message); the rest at the panel's top.
- */
+/** Put 422 messages next to the controls their `loc` names; the rest at the panel's top. */
 function showValidation( detail ) {
 
-	const names = new Set( fields.map( ( field ) => field.name ) );
-	const byField = new Map();
-	const general = [];
-	const add = ( name, message ) => byField.set( name, byField.has( name ) ? `${byField.get( name )}; ${message}` : message );
-	for ( const item of Array.isArray( detail ) ? detail : [ { msg: String( detail ) } ] ) {
-
-		const loc = item.loc ?? [];
-		const name = loc.find( ( part ) => names.has( part ) ) ?? ( loc.length <= 1 ? firstNamed( item.msg, names ) : undefined );
-		if ( name ) add( name, item.msg );
-		else general.push( loc.length > 1 ? `${loc.slice( 1 ).join( '.' )}: ${item.msg}` : item.msg );
-
-	}
-	panel.showErrors( byField, [ ...linkNotes, ...general ] );
+	const { byField, general } = fieldErrors( detail, new Set( state.fields.map( ( field ) => field.name ) ) );
+	panel.showErrors( byField, [ ...state.linkNotes, ...general ] );
 
 }
 
@@ -527,7 +326,7 @@ function updateDownloads() {
 	for ( const format of DOWNLOAD_FORMATS ) {
 
 		const link = $( `#download-${format}` );
-		link.href = api( `models/${state.shown.key}.${format}` );
+		link.href = modelUrl( state.shown.key, format );
 		link.download = `${state.shown.recipe}-${String( state.shown.key ).slice( 0, 12 )}.${format}`;
 		link.removeAttribute( 'aria-disabled' );
 
@@ -537,24 +336,9 @@ function updateDownloads() {
 
 async function download( format, link ) {
 
-	const shown = state.shown;
-	let response = null;
 	try {
 
-		try {
-
-			if ( shown.key ) response = await request( link.href );
-
-		} catch ( error ) {
-
-			if ( ! ( error instanceof HttpError && error.status === 404 ) ) throw error;
-
-		}
-		response ??= await request( api( `recipes/${encodeURIComponent( shown.recipe )}/model?format=${format}` ), {
-			method: 'POST',
-			headers: { 'Content-Type': 'application/json' },
-			body: JSON.stringify( shown.params ),
-		} );
+		const response = await fetchModel( state.shown, format );
 		const url = URL.createObjectURL( await response.blob() );
 		const save = Object.assign( document.createElement( 'a' ), { href: url, download: link.download } );
 		save.click();

@@ -46,10 +46,11 @@ export class Viewer {
 
 	/**
 	 * @param {HTMLElement} container element the canvas fills
-	 * @param {{onPick?: (object: THREE.Object3D|null) => void}} options
-	 *   onPick is called with the part clicked in the view (null for empty space)
+	 * @param {{onPick?: (object: THREE.Object3D|null) => void, preserveDrawingBuffer?: boolean}} options
+	 *   onPick is called with the part clicked in the view (null for empty space);
+	 *   preserveDrawingBuffer keeps the last frame readable from the canvas (for tests)
 	 */
-	constructor( container, { onPick = () => {} } = {} ) {
+	constructor( container, { onPick = () => {}, preserveDrawingBuffer = false } = {} ) {
 
 		this.container = container;
 		this.onPick = onPick;
@@ -70,7 +71,7 @@ export class Viewer {
 
 		this.camera = new THREE.PerspectiveCamera( 40, 1, 0.01, 1000 );
 
-		this.renderer = new THREE.WebGLRenderer( { antialias: true, preserveDrawingBuffer: true } );
+		this.renderer = new THREE.WebGLRenderer( { antialias: true, preserveDrawingBuffer } );
 		this.renderer.setPixelRatio( Math.min( window.devicePixelRatio, 2 ) );
 		container.appendChild( this.renderer.domElement );
 

@@ -4,8 +4,9 @@ Shared by the browser tests (``conftest.py``) and ``scripts/render_gallery.py``.
 `serve` runs ``python -m service`` on a free 127.0.0.1 port until the block ends;
 `launch` starts Debian's ``/usr/bin/chromium`` through Playwright (never a
 downloaded browser); `Console` collects what a page logs; `open_viewer` loads the
-page and waits until it has settled; `canvas_png` and `canvas_pixels` capture the
-3D view (no imaging library needed: pixels come from WebGL's ``readPixels``).
+page with its canvas kept readable and waits until it has settled; `canvas_png`
+and `canvas_pixels` capture the 3D view (no imaging library needed: pixels come
+from WebGL's ``readPixels``).
 """
 
 from __future__ import annotations
@@ -40,6 +41,8 @@ START_TIMEOUT_S = 30.0
 SETTLE_TIMEOUT_MS = 60_000
 #: SwiftShader's performance note whenever the canvas is read back; harmless.
 READ_PIXELS_STALL = re.compile(r"GPU stall due to ReadPixels")
+#: The URL hash that turns on the viewer's preserveDrawingBuffer (static/app.js).
+PRESERVE_DRAWING_BUFFER = "#preserve-drawing-buffer"
 #: Chrome logs every 4xx answer, also the ones a test or figure provokes on purpose.
 FAILED_LOAD = re.compile(r"^Failed to load resource: the server responded with a status of 4\d\d")
 
@@ -138,6 +141,17 @@ def viewer_url(base: str, recipe: str | None = None, **params: object) -> str:
     return base + ("?" + urlencode(values) if values else "")
 
 
+def readable_canvas(url: str) -> str:
+    """``url`` with the hash that asks the viewer to keep its last frame readable
+    (WebGL's ``preserveDrawingBuffer``), so `canvas_png` and `canvas_pixels` see it;
+    the viewer keeps the hash in the links it writes."""
+    return (
+        url
+        if url.endswith(PRESERVE_DRAWING_BUFFER)
+        else url.split("#")[0] + PRESERVE_DRAWING_BUFFER
+    )
+
+
 def settled(page: Page) -> str:
     """Wait until no request is out or pending; returns "ready" or "error"."""
     page.wait_for_function(
@@ -148,8 +162,9 @@ def settled(page: Page) -> str:
 
 
 def open_viewer(page: Page, url: str) -> str:
-    """Load the viewer at ``url`` and wait for it to settle; returns "ready" or "error"."""
-    page.goto(url)
+    """Load the viewer at ``url`` (its canvas readable) and wait for it to settle;
+    returns "ready" or "error"."""
+    page.goto(readable_canvas(url))
     return settled(page)
 
 

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from harness import open_viewer, settled, viewer_url
+from harness import PRESERVE_DRAWING_BUFFER, open_viewer, settled, viewer_url
 from playwright.sync_api import Page, expect
 
 from modellib import recipes
@@ -91,6 +91,19 @@ def test_page_loads_without_console_errors(page, server, console, screenshot):
     expect(page.locator("#param-errors")).to_be_hidden()
     screenshot(page)
     assert console.unexpected() == []
+
+
+def test_the_canvas_is_kept_readable_only_when_a_test_asks(page, server):
+    preserved = (
+        "() => window.procmod.viewer.renderer.getContext()"
+        ".getContextAttributes().preserveDrawingBuffer"
+    )
+    page.goto(server)
+    assert settled(page) == "ready"
+    assert page.evaluate(preserved) is False
+    assert open_viewer(page, server) == "ready"
+    assert page.evaluate(preserved) is True
+    assert page.url.endswith(PRESERVE_DRAWING_BUFFER)  # kept in the links the page writes
 
 
 @pytest.mark.parametrize("recipe", recipes.names())
