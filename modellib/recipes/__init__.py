@@ -1,9 +1,13 @@
 """Recipes: the paper's models as parameterised builders, and their registry.
 
-Recipe modules are imported here by name, which registers them.
+Recipe modules are imported here by name, which registers them; `names` lists
+the recipes in this order.
 """
 
-from . import chair, egg, human, luggage, table  # noqa: F401  (importing registers them)
+# isort: off
+from . import table, chair, egg, human, luggage  # noqa: F401  (importing registers them)
+
+# isort: on
 from .registry import (
     Recipe,
     RecipeParams,

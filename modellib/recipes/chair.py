@@ -8,9 +8,12 @@ from __future__ import annotations
 
 from pydantic import model_validator
 
+from ..errors import ParameterError
 from ..model import Model
+from ..selection import Selection
+from . import fields
+from .blocks import MIN_CELL, extrude_segment, grow_legs, ring_faces, slab
 from .registry import RecipeParams, param, register
-from .table import MIN_CELL, slab_with_legs
 
 
 class ChairParams(RecipeParams):
@@ -50,9 +53,7 @@ class ChairParams(RecipeParams):
     back_thickness: float = param(
         0.04, ge=0.015, le=0.10, description="Thickness of the back", unit="m", step=0.005
     )
-    leg_segments: int = param(
-        3, ge=1, le=12, description="Extrusion segments per leg (detail)", unit="segments", step=1
-    )
+    leg_segments: int = fields.leg_segments()
     back_segments: int = param(
         4,
         ge=1,
@@ -65,13 +66,40 @@ class ChairParams(RecipeParams):
     @model_validator(mode="after")
     def _parts_fit(self) -> ChairParams:
         if 2 * (self.leg_inset + self.leg_thickness) >= min(self.seat_width, self.seat_depth):
-            raise ValueError(
-                "leg_inset: 2 × (leg_inset + leg_thickness) must be less than the seat's "
-                "smaller side"
+            raise ParameterError(
+                "leg_inset",
+                "2 × (leg_inset + leg_thickness) must be less than the seat's smaller side",
             )
         if self.back_thickness >= self.seat_depth / 2:
-            raise ValueError("back_thickness: must be less than half the seat depth")
+            raise ParameterError("back_thickness", "must be less than half the seat depth")
         return self
+
+
+def seat_parts(p: ChairParams) -> tuple[Model, list[Selection], Selection | None]:
+    """The seat, the footprints of its legs, and the strip of its top the back grows
+    from (None for a stool: a back lower than `MIN_CELL`), all on the bare slab."""
+    model, seat, feet = slab(
+        p.seat_width,
+        p.seat_depth,
+        p.seat_thickness,
+        p.seat_height,
+        p.leg_thickness,
+        p.leg_inset,
+        name="seat",
+        extra_z_cuts=(p.back_thickness,),
+    )
+    strip = None
+    if p.back_height >= MIN_CELL:  # anything lower is a stool, not a sliver of a back
+        strip = seat.select(y=(0.99, 1.0), z=(0.0, p.back_thickness / p.seat_depth))
+    return model, feet, strip
+
+
+def estimate_faces(p: ChairParams) -> int:
+    """The face count, from the seat alone: each ring of a leg or of the back adds
+    `ring_faces` of its footprint."""
+    model, feet, strip = seat_parts(p)
+    back = 0 if strip is None else ring_faces(strip) * p.back_segments
+    return model.num_faces + sum(map(ring_faces, feet)) * p.leg_segments + back
 
 
 @register(
@@ -79,25 +107,12 @@ class ChairParams(RecipeParams):
     title="Chair",
     version=1,
     params=ChairParams,
-    estimate_faces=lambda p: 2 * (7 * 7 + 14) + 16 * p.leg_segments + 20 * p.back_segments,
+    estimate_faces=estimate_faces,
 )
 def build_chair(p: ChairParams) -> Model:
     """A chair: a seat on four legs and a back grown from its rear edge (paper Experiment 2)."""
-    model, seat = slab_with_legs(
-        p.seat_width,
-        p.seat_depth,
-        p.seat_thickness,
-        p.seat_height,
-        p.leg_thickness,
-        p.leg_inset,
-        p.leg_segments,
-        name="seat",
-        extra_z_cuts=(p.back_thickness,),
-    )
-    if p.back_height >= MIN_CELL:  # anything lower is a stool, not a sliver of a back
-        strip = seat.select(y=(0.99, 1.0), z=(0.0, p.back_thickness / p.seat_depth))
-        rise = p.back_height / p.back_segments
-        tip = model.extrude(strip, (0.0, rise, 0.0), label="back")
-        for _ in range(p.back_segments - 1):
-            tip = model.extrude(tip, (0.0, rise, 0.0))
+    model, feet, strip = seat_parts(p)
+    grow_legs(model, feet, p.seat_height - p.seat_thickness, p.leg_segments)
+    if strip is not None:
+        extrude_segment(model, strip, (0.0, p.back_height, 0.0), p.back_segments, "back")
     return model

@@ -14,21 +14,19 @@ from pydantic import model_validator
 
 from ..curves import Bezier
 from ..model import Model
+from . import fields
+from .blocks import ring_faces, smooth, stand
 from .parts import (
-    ARM_RINGS,
-    FOOT_RINGS,
-    LEG_RINGS,
-    SAMPLES,
-    TOL,
+    SIDES,
+    ArmSpec,
+    LegSpec,
     ankle_depth,
-    boundary_edges,
     create_arm,
     create_leg,
     select_at_least,
-    steps_for,
-    toe_faces_bound,
 )
 from .registry import RecipeParams, param, register
+from .shaping import AXIS, shape_side
 
 EGG_CELLS = (1, 1, 1)  # a cube rounds into an ovoid; the spec's 2×3×2 stays a rounded box
 ARM_SPLIT = (0.42, 0.36, 0.22)  # upper arm, forearm, hand: fractions of the arm length
@@ -68,27 +66,37 @@ class EggParams(RecipeParams):
     foot_length: float = param(
         0.24, ge=0.1, le=0.4, description="Foot length, heel to toe tips", unit="m", step=0.01
     )
-    num_toes: int = param(5, ge=1, le=10, description="Toes per foot", unit="toes", step=1)
-    toe_threshold: int = param(
-        4, ge=1, le=64, description="Faces every toe is grown from (Algorithm 4 threshold)",
-        unit="faces", step=1,
-    )  # fmt: skip
+    num_toes: int = fields.num_toes(5)
+    toe_threshold: int = fields.toe_threshold()
     toe_length: float = param(0.04, ge=0.01, le=0.1, description="Toe length", unit="m", step=0.005)
-    smooth_levels: int = param(
-        1, ge=0, le=3, description="√2 subdivision levels applied at the end (level of detail)",
-        unit="levels", step=1,
-    )  # fmt: skip
+    smooth_levels: int = fields.smooth_levels(1, most=3)
 
     @model_validator(mode="after")
     def _foot_fits(self) -> EggParams:
-        reach = self.foot_length - self.toe_length - ankle_depth(self.leg_thickness)
-        if reach < MIN_FOOT:
-            raise ValueError(
-                f"foot_length: {self.foot_length} m leaves {reach:.3g} m in front of the "
-                f"ankle ({ankle_depth(self.leg_thickness):.3g} m deep) before toes of "
-                f"{self.toe_length} m; at least {MIN_FOOT} m is needed"
-            )
+        ankle = ankle_depth(self.leg_thickness)
+        fields.check_foot_reach(self.foot_length, self.toe_length, ankle, MIN_FOOT, "m")
         return self
+
+    @property
+    def arm(self) -> ArmSpec:
+        """The arm: `ARM_SPLIT` of its length."""
+        upper, fore, hand = (f * self.arm_length for f in ARM_SPLIT)
+        return ArmSpec(upper=upper, fore=fore, hand=hand, thickness=self.arm_thickness)
+
+    @property
+    def leg(self) -> LegSpec:
+        """The leg: `LEG_SPLIT` of its length, the foot and toes."""
+        thigh, shin, ankle = (f * self.leg_length for f in LEG_SPLIT)
+        return LegSpec(
+            thigh=thigh,
+            shin=shin,
+            ankle=ankle,
+            foot_length=self.foot_length,
+            toe_length=self.toe_length,
+            num_toes=self.num_toes,
+            toe_threshold=self.toe_threshold,
+            thickness=self.leg_thickness,
+        )
 
 
 def create_egg(p: EggParams, bottom: float) -> Model:
@@ -111,16 +119,9 @@ def create_egg(p: EggParams, bottom: float) -> Model:
                 points = np.zeros((2, 3))
                 points[:, 1] = lo[1], hi[1]
                 points[:, axis] = sign * hi[axis], sign * hi[axis] * (1 - p.taper)
-                model.shape_to_curve(
-                    egg,
-                    Bezier(points),
-                    np.eye(3)[across],
-                    np.eye(3)[axis],
-                    vertices="proportional",
-                    side=sign * np.eye(3)[axis],
-                    centre=0.0,
-                    samples=SAMPLES,
-                    tol=TOL,
+                line = Bezier(points)
+                shape_side(
+                    model, egg, line, AXIS[across], AXIS[axis], side=sign * AXIS[axis], centre=0.0
                 )
         lo, hi = egg.bounding_box()
     size = np.array([p.egg_width, p.egg_height, p.egg_depth])
@@ -156,19 +157,16 @@ def egg_and_footprints(p: EggParams) -> tuple[Model, dict, dict, float]:
 
 def estimate_faces(p: EggParams) -> int:
     """An upper estimate of the face count: the egg and its footprints are built (a few
-    ms), the limbs counted as rings of footprint-outline faces, the toes bounded by
-    `toe_faces_bound`, and each smoothing level at most doubles the count."""
+    ms), the limbs counted as rings of footprint-outline faces (`ring_faces`, with at
+    most that many across an ankle's front, `LegSpec.faces`), and each smoothing
+    level at most doubles the count."""
     model, arms, legs, step = egg_and_footprints(p)
-    steps = [step] * 3
-    arm_steps = sum(map(steps_for, (f * p.arm_length for f in ARM_SPLIT), steps, ARM_RINGS))
-    thigh, shin, _ = (f * p.leg_length for f in LEG_SPLIT)
-    leg_steps = sum(map(steps_for, (thigh, shin, 0.0), steps, LEG_RINGS))
+    arm, leg = p.arm, p.leg
     total = model.num_faces
-    for side in ("left", "right"):
-        arm, leg = boundary_edges(arms[side]), boundary_edges(legs[side])
-        total += arm * arm_steps + leg * leg_steps
-        total += (2 * leg + 2) * steps_for(p.foot_length, step, FOOT_RINGS)
-        total += toe_faces_bound(p.num_toes, p.toe_threshold, leg)
+    for side in SIDES:
+        total += ring_faces(arms[side]) * sum(arm.rings(step))
+        ring = ring_faces(legs[side])
+        total += leg.faces(ring, ring, step)
     return total * 2**p.smooth_levels
 
 
@@ -182,36 +180,12 @@ def estimate_faces(p: EggParams) -> int:
 def build_egg_human(p: EggParams) -> Model:
     """Humpty-Dumpty: the human's arms and legs on an egg-shaped torso, no head (Experiment 3)."""
     model, arms, legs, step = egg_and_footprints(p)
-    for side in ("left", "right"):
-        create_arm(
-            model,
-            arms[side],
-            side,
-            upper=ARM_SPLIT[0] * p.arm_length,
-            fore=ARM_SPLIT[1] * p.arm_length,
-            hand=ARM_SPLIT[2] * p.arm_length,
-            thickness=p.arm_thickness,
-            step=step,
-        )
-    for side in ("left", "right"):
+    for side in SIDES:
+        create_arm(model, arms[side], side, p.arm, step=step)
+    for side in SIDES:
         create_leg(
-            model,
-            legs[side],
-            name=f"{side}_leg",
-            prefix=f"{side}_",
-            side=side,
-            thigh=LEG_SPLIT[0] * p.leg_length,
-            shin=LEG_SPLIT[1] * p.leg_length,
-            ankle=LEG_SPLIT[2] * p.leg_length,
-            foot_length=p.foot_length,
-            num_toes=p.num_toes,
-            toe_threshold=p.toe_threshold,
-            toe_length=p.toe_length,
-            thickness=p.leg_thickness,
-            step=step,
+            model, legs[side], p.leg, name=f"{side}_leg", prefix=f"{side}_", side=side, step=step
         )
-    if p.smooth_levels:
-        model.subdivide(smoothness=1.0, levels=p.smooth_levels)
-    lo, hi = model.vertices.min(axis=0), model.vertices.max(axis=0)
-    model.translate((-(lo[0] + hi[0]) / 2, -lo[1], 0.0))
+    smooth(model, p.smooth_levels)
+    stand(model)
     return model

@@ -17,24 +17,30 @@ from dataclasses import dataclass
 
 from pydantic import model_validator
 
+from ..errors import ParameterError
 from ..model import Model
+from ..selection import Selection
+from . import fields
+from .blocks import FOOTPRINT_Y, smooth, stand
 from .parts import (
-    ARM_RINGS,
-    FOOT_RINGS,
-    HEAD_RINGS,
-    LEG_RINGS,
+    SIDES,
+    ArmSpec,
+    HeadSpec,
+    LegSpec,
     ankle_depth,
     create_arm,
     create_head,
     create_leg,
-    steps_for,
-    toe_faces_bound,
 )
 from .registry import RecipeParams, param, register
 from .torso import TorsoGrid, TorsoShape, create_torso, torso_curves, torso_grid
 
 MIN_TORSO_HEADS = 1.0  # the torso must stay at least a head tall
 MIN_FOOT_HEADS = 0.1  # the foot must reach at least this far in front of the ankle
+# Algorithm 1's selections on the bare torso, as ratios of its box
+HEAD_X, HEAD_Y = (0.175, 0.825), (0.99, 1.0)  # headSel: 17.5–82.5 %, 99–100 %
+ARM_X = {"left": (0.99, 1.0), "right": (0.0, 0.01)}  # leftArmSel, rightArmSel
+LEG_X = {"left": (0.5, 1.0), "right": (0.0, 0.5)}  # leftLegSel, rightLegSel (y: 0–1 %)
 
 
 class HumanParams(RecipeParams):
@@ -89,11 +95,8 @@ class HumanParams(RecipeParams):
     foot_height: float = param(
         0.3, ge=0.15, le=0.5, description="Ankle height above the sole", unit="heads", step=0.01
     )
-    num_toes: int = param(5, ge=1, le=10, description="Toes per foot", unit="toes", step=1)
-    toe_threshold: int = param(
-        4, ge=1, le=64, description="Faces every toe is grown from (Algorithm 4 threshold)",
-        unit="faces", step=1,
-    )  # fmt: skip
+    num_toes: int = fields.num_toes(5)
+    toe_threshold: int = fields.toe_threshold()
     toe_length: float = param(
         0.18, ge=0.05, le=0.4, description="Toe length", unit="heads", step=0.01
     )
@@ -121,10 +124,7 @@ class HumanParams(RecipeParams):
         6, ge=2, le=48, description="Cells along the torso height (level of detail)",
         unit="cells", step=1,
     )  # fmt: skip
-    smooth_levels: int = param(
-        2, ge=0, le=4, description="√2 subdivision levels applied at the end (level of detail)",
-        unit="levels", step=1,
-    )  # fmt: skip
+    smooth_levels: int = fields.smooth_levels(2, most=4)
     smoothness: float = param(
         1.0, ge=0.0, le=1.0, description="Smoothing of those levels (0: flat, 1: smooth)",
         unit="", step=0.05,
@@ -145,21 +145,33 @@ class HumanParams(RecipeParams):
         """Depth of the ankle ring at the sole in heads (the thigh is half the hips wide)."""
         return ankle_depth(self.hips * self.torso_width / 2)
 
+    def leg_spec(self, crotch: float, head: float) -> LegSpec:
+        """The leg for a crotch at ``crotch`` above the floor and a head of ``head``
+        (in metres: ``crotch = height · leg_ratio`` and ``head = head_unit``; in
+        heads: ``heads_tall · leg_ratio`` and 1)."""
+        knee = crotch * self.knee_ratio
+        return LegSpec(
+            thigh=crotch - knee,
+            shin=knee - self.foot_height * head,
+            ankle=self.foot_height * head,
+            foot_length=self.foot_length * head,
+            toe_length=self.toe_length * head,
+            num_toes=self.num_toes,
+            toe_threshold=self.toe_threshold,
+        )
+
     @model_validator(mode="after")
     def _proportions_fit(self) -> HumanParams:
         if self.torso_heads < MIN_TORSO_HEADS:
-            raise ValueError(
-                f"leg_ratio: legs of {self.leg_ratio} of the height with a neck of "
+            raise ParameterError(
+                "leg_ratio",
+                f"legs of {self.leg_ratio} of the height with a neck of "
                 f"{self.neck_length} heads leave a torso of {self.torso_heads:.3g} heads; "
-                f"at least {MIN_TORSO_HEADS} is needed"
+                f"at least {MIN_TORSO_HEADS} is needed",
             )
-        reach = self.foot_length - self.toe_length - self.ankle_depth
-        if reach < MIN_FOOT_HEADS:
-            raise ValueError(
-                f"foot_length: {self.foot_length} heads leaves {reach:.3g} heads in front of "
-                f"the ankle ({self.ankle_depth:.3g} heads deep) before toes of "
-                f"{self.toe_length}; at least {MIN_FOOT_HEADS} is needed"
-            )
+        fields.check_foot_reach(
+            self.foot_length, self.toe_length, self.ankle_depth, MIN_FOOT_HEADS, "heads"
+        )
         return self
 
 
@@ -174,6 +186,10 @@ class Plan:
     step: float  # one torso cell: the length of one extrusion ring everywhere
     arm_rows: int
     arm_cols: int
+    shape: TorsoShape
+    head: HeadSpec
+    arm: ArmSpec
+    leg: LegSpec
 
     @classmethod
     def of(cls, p: HumanParams) -> Plan:
@@ -183,33 +199,80 @@ class Plan:
         step = height / grid.ny
         rows = min(grid.ny, max(1, round(p.arm_thickness * h / step)))
         cols = _centred_cells(grid.nz, p.arm_thickness * grid.nz / p.torso_depth)
-        return cls(h, p.height * p.leg_ratio, height, grid, step, rows, cols)
+        crotch = p.height * p.leg_ratio
+        shape = TorsoShape(
+            waist=p.waist,
+            hips=p.hips,
+            belly=p.belly,
+            buttocks=p.buttocks,
+            shoulder_slope=p.shoulder_slope * h,
+        )
+        head = HeadSpec(
+            neck_length=p.neck_length * h,
+            neck_width=p.neck_width * h,
+            head_height=h,
+            head_width=p.head_width * h,
+            head_depth=p.head_depth * h,
+        )
+        arm = ArmSpec(
+            upper=p.upper_arm * h,
+            fore=p.forearm * h,
+            hand=p.hand * h,
+            thickness=p.arm_thickness * h,
+        )
+        return cls(
+            h, crotch, height, grid, step, rows, cols, shape, head, arm, p.leg_spec(crotch, h)
+        )
+
+    @property
+    def arm_band(self) -> dict[str, tuple[float, float]]:
+        """y and z ratios of the arms' footprints: the top ``arm_rows`` rows and the middle
+        ``arm_cols`` columns of the torso's side."""
+        g = self.grid
+        return {
+            "y": (1 - self.arm_rows / g.ny, 1.0),
+            "z": ((g.nz - self.arm_cols) / (2 * g.nz), (g.nz + self.arm_cols) / (2 * g.nz)),
+        }
+
+
+@dataclass(frozen=True)
+class Footprints:
+    """Algorithm 1's selections: where the head, the arms and the legs grow from."""
+
+    head: Selection
+    arms: dict[str, Selection]
+    legs: dict[str, Selection]
+
+    @classmethod
+    def on(cls, torso: Selection, plan: Plan) -> Footprints:
+        """The footprints on the bare torso block (spec §5.2), by the paper's ratios."""
+        return cls(
+            head=torso.select(x=HEAD_X, y=HEAD_Y),
+            arms={side: torso.select(x=ARM_X[side], **plan.arm_band) for side in SIDES},
+            legs={side: torso.select(x=LEG_X[side], y=FOOTPRINT_Y) for side in SIDES},
+        )
+
+
+def _cells_within(ratios: tuple[float, float], n: int) -> int:
+    """Cells of an ``n``-cell row that a selection by ``ratios`` takes whole."""
+    return math.floor(ratios[1] * n + 1e-9) - math.ceil(ratios[0] * n - 1e-9)
 
 
 def estimate_faces(p: HumanParams) -> int:
     """An upper estimate of the face count, from the plan alone (no mesh is built).
 
-    Every extrusion ring adds one face per footprint boundary edge, the toes add at
-    most `toe_faces_bound` per foot and each smoothing level at most doubles the count
-    (a √2 step makes one face per edge).
+    Every extrusion ring adds one face per footprint boundary edge (a footprint of
+    a × b torso cells has 2 (a + b)), with the rings the specs give; the legs add
+    their feet and toes (`LegSpec.faces`), and each smoothing level at most doubles
+    the count (a √2 step makes one face per edge).
     """
     plan = Plan.of(p)
-    g, h, u = plan.grid, plan.h, plan.step
-    head_cols = math.floor(0.825 * g.nx + 1e-9) - math.ceil(0.175 * g.nx - 1e-9)
-    head_steps = sum(map(steps_for, (p.neck_length * h, h), (u, u), HEAD_RINGS))
-    head = 2 * (head_cols + g.nz) * head_steps
-    arm_lengths = (p.upper_arm * h, p.forearm * h, p.hand * h)
-    arm_steps = sum(map(steps_for, arm_lengths, (u, u, u), ARM_RINGS))
-    arm = 2 * (plan.arm_rows + plan.arm_cols) * arm_steps
-    knee = plan.crotch * p.knee_ratio
-    leg_lengths = (plan.crotch - knee, knee - p.foot_height * h, 0.0)
-    leg_steps = sum(map(steps_for, leg_lengths, (u, u, u), LEG_RINGS))
-    k = g.nx // 2
-    leg = 2 * (k + g.nz) * leg_steps
-    foot = (2 * k + 2) * steps_for(p.foot_length * h, u, FOOT_RINGS)
-    toes = toe_faces_bound(p.num_toes, p.toe_threshold, k)
-    base = g.num_faces + head + 2 * (arm + leg + foot + toes)
-    return base * 2**p.smooth_levels
+    g, u = plan.grid, plan.step
+    head = 2 * (_cells_within(HEAD_X, g.nx) + g.nz) * sum(plan.head.rings(u))
+    arm = 2 * (plan.arm_rows + plan.arm_cols) * sum(plan.arm.rings(u))
+    k = g.nx // 2  # the torso columns under one leg
+    leg = plan.leg.faces(2 * (k + g.nz), k, u)
+    return (g.num_faces + head + 2 * (arm + leg)) * 2**p.smooth_levels
 
 
 @register(
@@ -220,75 +283,32 @@ def estimate_faces(p: HumanParams) -> int:
     estimate_faces=estimate_faces,
 )
 def build_human(p: HumanParams) -> Model:
-    """A human figure in T-pose: torso, neck and head, arms, legs, feet and toes (Experiment 1)."""
+    """A human figure in T-pose: torso, neck and head, arms, legs, feet and toes (Experiment 1).
+
+    The steps of Algorithm 1, in the order that keeps every limb's footprint on the
+    bare block: createTorso; the head, arm and leg selections on it; torsoCurves;
+    then createHead, createArm and createLeg, each of which grows its limb and then
+    shapes it to its own curves (headCurves, armCurves, legCurves), since a foot
+    grows from its shaped leg. The seed shapes everything last; here the limbs
+    grow from the shaped torso.
+    """
     plan = Plan.of(p)
-    h, g, step = plan.h, plan.grid, plan.step
     model, torso, _ = create_torso(
-        p.torso_width * h, plan.torso_height, p.torso_depth * h, p.torso_cells, bottom=plan.crotch
-    )
-    # every child footprint is taken on the bare block (spec §5.2), by the paper's ratios
-    head_sel = torso.select(x=(0.175, 0.825), y=(0.99, 1.0))
-    band = {
-        "y": (1 - plan.arm_rows / g.ny, 1.0),
-        "z": ((g.nz - plan.arm_cols) / (2 * g.nz), (g.nz + plan.arm_cols) / (2 * g.nz)),
-    }
-    arm_sels = {"left": torso.select(x=(0.99, 1.0), **band),
-                "right": torso.select(x=(0.0, 0.01), **band)}  # fmt: skip
-    leg_sels = {"left": torso.select(x=(0.5, 1.0), y=(0.0, 0.01)),
-                "right": torso.select(x=(0.0, 0.5), y=(0.0, 0.01))}  # fmt: skip
-    torso_curves(
-        model,
-        torso,
-        TorsoShape(
-            waist=p.waist,
-            hips=p.hips,
-            belly=p.belly,
-            buttocks=p.buttocks,
-            shoulder_slope=p.shoulder_slope * h,
-        ),
-    )
-    create_head(
-        model,
-        head_sel,
-        neck_length=p.neck_length * h,
-        neck_width=p.neck_width * h,
-        head_height=h,
-        head_width=p.head_width * h,
-        head_depth=p.head_depth * h,
-        step=step,
-    )
-    for side in ("left", "right"):
-        create_arm(
-            model,
-            arm_sels[side],
-            side,
-            upper=p.upper_arm * h,
-            fore=p.forearm * h,
-            hand=p.hand * h,
-            thickness=p.arm_thickness * h,
-            step=step,
-        )
-    knee = plan.crotch * p.knee_ratio
-    for side in ("left", "right"):
+        p.torso_width * plan.h, plan.torso_height, p.torso_depth * plan.h, p.torso_cells,
+        bottom=plan.crotch,
+    )  # fmt: skip
+    footprints = Footprints.on(torso, plan)
+    torso_curves(model, torso, plan.shape)
+    create_head(model, footprints.head, plan.head, step=plan.step)
+    for side in SIDES:
+        create_arm(model, footprints.arms[side], side, plan.arm, step=plan.step)
+    for side in SIDES:
+        legs = footprints.legs[side]
         create_leg(
-            model,
-            leg_sels[side],
-            name=f"{side}_leg",
-            prefix=f"{side}_",
-            side=side,
-            thigh=plan.crotch - knee,
-            shin=knee - p.foot_height * h,
-            ankle=p.foot_height * h,
-            foot_length=p.foot_length * h,
-            num_toes=p.num_toes,
-            toe_threshold=p.toe_threshold,
-            toe_length=p.toe_length * h,
-            step=step,
+            model, legs, plan.leg, name=f"{side}_leg", prefix=f"{side}_", side=side, step=plan.step
         )
-    if p.smooth_levels:
-        model.subdivide(smoothness=p.smoothness, levels=p.smooth_levels)
-    lo, hi = model.vertices.min(axis=0), model.vertices.max(axis=0)
-    model.translate((-(lo[0] + hi[0]) / 2, -lo[1], 0.0))
+    smooth(model, p.smooth_levels, p.smoothness)
+    stand(model)
     return model
 
 

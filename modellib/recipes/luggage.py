@@ -7,17 +7,25 @@ the trunk's base by the very leg procedure the human uses (`parts.create_leg`).
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from pydantic import model_validator
 
 from ..curves import Bezier
+from ..errors import ParameterError
 from ..model import Model
-from .parts import create_leg
+from ..selection import Selection
+from . import fields
+from .blocks import FOOTPRINT_Y, block_faces, breakpoints, ring_faces, snapped_ratios, stand
+from .human import HumanParams
+from .parts import LegSpec, create_leg
 from .registry import RecipeParams, param, register
-from .table import breakpoints, snapped_ratios
 
 LID_GAP = 0.002  # metres between trunk rim and closed lid, so the shells never touch
+LID_CELLS = (16, 2, 2)  # enough columns along x for the arch
 TOE_THRESHOLD = 2  # faces per toe before it is grown (Algorithm 4)
+HUMAN = HumanParams()  # the legs are the default human's, scaled to leg_length
 
 
 class LuggageParams(RecipeParams):
@@ -49,16 +57,16 @@ class LuggageParams(RecipeParams):
     leg_length: float = param(
         0.25, ge=0.05, le=1.0, description="Leg length, hip to floor", unit="m", step=0.01
     )
-    num_toes: int = param(3, ge=1, le=10, description="Toes per foot", unit="toes", step=1)
+    num_toes: int = fields.num_toes(3)
 
     @model_validator(mode="after")
     def _check(self) -> LuggageParams:
         if self.num_legs % 2:
-            raise ValueError("num_legs: must be even (the legs stand in two rows)")
+            raise ParameterError("num_legs", "must be even (the legs stand in two rows)")
         if 2 * self.wall_thickness >= 0.5 * min(self.length, self.depth):
-            raise ValueError("wall_thickness: the walls would leave no room inside the trunk")
+            raise ParameterError("wall_thickness", "the walls would leave no room inside the trunk")
         if self.wall_thickness >= 0.5 * self.height:
-            raise ValueError("wall_thickness: the floor would be thicker than half the trunk")
+            raise ParameterError("wall_thickness", "the floor would be thicker than half the trunk")
         return self
 
 
@@ -68,8 +76,33 @@ def leg_footprint(p: LuggageParams) -> float:
     return min(0.6 * p.length / per_row, 0.3 * p.depth, 0.12)
 
 
-def _trunk(p: LuggageParams) -> tuple[Model, list[tuple[tuple[float, float], tuple[float, float]]]]:
-    """The closed trunk block and the (x, z) ratio boxes of the leg footprints."""
+def leg_spec(p: LuggageParams) -> LegSpec:
+    """The default human's leg scaled so that it measures ``leg_length`` from hip to
+    floor, with ``num_toes`` toes, and a thigh no wider than the human's in
+    proportion, however wide the footprint."""
+    heads = HUMAN.leg_spec(HUMAN.heads_tall * HUMAN.leg_ratio, 1.0)  # in head units
+    head = p.leg_length / (HUMAN.heads_tall * HUMAN.leg_ratio)
+    return dataclasses.replace(
+        heads,
+        thigh=heads.thigh * head,
+        shin=heads.shin * head,
+        ankle=heads.ankle * head,
+        foot_length=heads.foot_length * head,
+        toe_length=heads.toe_length * head,
+        num_toes=p.num_toes,
+        toe_threshold=TOE_THRESHOLD,
+        thickness=min(leg_footprint(p), 0.3 * p.leg_length),
+    )
+
+
+def trunk(p: LuggageParams) -> tuple[Model, Selection, list[Selection]]:
+    """The closed trunk block, its top's opening and the leg footprints on its base.
+
+    The block's breakpoints put a cell under each leg (``num_legs / 2`` columns
+    along x, two rows near the front and back) and the walls ``wall_thickness``
+    from each side; the footprints are numbered from the front row, the model's
+    left (+x) first.
+    """
     per_row, side, w = p.num_legs // 2, leg_footprint(p), p.wall_thickness
     centres = (np.arange(per_row) + 0.5) * p.length / per_row
     leg_x = np.concatenate([centres - side / 2, centres + side / 2])
@@ -78,19 +111,27 @@ def _trunk(p: LuggageParams) -> tuple[Model, list[tuple[tuple[float, float], tup
     xs = breakpoints(0.0, w, p.length - w, p.length, *leg_x)
     zs = breakpoints(0.0, w, p.depth - w, p.depth, *rows, *(r + side for r in rows))
     model = Model.block(xs, [0.0, p.height], zs)
-    boxes = [
-        (snapped_ratios(xs, c - side / 2, c + side / 2), snapped_ratios(zs, r, r + side))
+    box = model.select(name="trunk")
+    opening = box.select(
+        x=(w / p.length, 1 - w / p.length), y=(0.99, 1.0), z=(w / p.depth, 1 - w / p.depth)
+    )
+    feet = [
+        box.select(
+            x=snapped_ratios(xs, c - side / 2, c + side / 2),
+            y=FOOTPRINT_Y,
+            z=snapped_ratios(zs, r, r + side),
+        )
         for r in rows[::-1]  # front row first
         for c in centres[::-1]  # the model's left (+x) first
     ]
-    return model, boxes
+    return model, opening, feet
 
 
 def _lid(p: LuggageParams) -> Model:
     """The lid: a block resting on the trunk, its top shaped onto an arch, then opened."""
     lid = Model.box(
         size=(p.length, p.lid_height, p.depth),
-        cells=(16, 2, 2),
+        cells=LID_CELLS,
         center=(p.length / 2, p.height + LID_GAP + p.lid_height / 2, p.depth / 2),
     )
     part = lid.select(name="lid")
@@ -112,12 +153,14 @@ def _lid(p: LuggageParams) -> Model:
 
 
 def estimate_faces(p: LuggageParams) -> int:
-    """Upper estimate of the face count: the trunk grid, its pocket, the lid, and per
-    leg its rings plus a bound on the toes (twice the largest measured per-toe cost)."""
-    nx, nz = 4 + p.num_legs, 8
-    trunk = 2 * (nx * nz + nx + nz) + 4 * (nx + nz)
-    lid = 2 * (16 * 2 + 2 * 2 + 16 * 2)
-    return trunk + lid + p.num_legs * (200 + 300 * p.num_toes)
+    """Upper estimate of the face count: the trunk is laid out (no leg is grown), its
+    pocket adds one ring of the opening, the lid is a `LID_CELLS` box, and each leg
+    adds `LegSpec.faces` for its footprint's ring (at most that many faces across
+    the ankle's front)."""
+    model, opening, feet = trunk(p)
+    leg = leg_spec(p)
+    legs = sum(leg.faces(ring, ring, None) for ring in map(ring_faces, feet))
+    return model.num_faces + ring_faces(opening) + block_faces(*LID_CELLS) + legs
 
 
 @register(
@@ -129,32 +172,11 @@ def estimate_faces(p: LuggageParams) -> int:
 )
 def build_luggage(p: LuggageParams) -> Model:
     """The Luggage: a hollow trunk with an arched lid, walking on many legs (Experiment 4)."""
-    model, boxes = _trunk(p)
-    trunk = model.select(name="trunk")
-    w = p.wall_thickness
-    opening = trunk.select(
-        x=(w / p.length, 1 - w / p.length), y=(0.99, 1.0), z=(w / p.depth, 1 - w / p.depth)
-    )
-    feet = [trunk.select(x=x, y=(0.0, 0.01), z=z) for x, z in boxes]
-    model.extrude(opening, (0.0, -(p.height - w), 0.0), label="interior")
-    head = p.leg_length / 4  # the human's leg in head units: 4 heads from hip to floor
-    # a thigh no wider than the human's in proportion, however wide the footprint
-    thickness = min(leg_footprint(p), 0.3 * p.leg_length)
+    model, opening, feet = trunk(p)
+    model.extrude(opening, (0.0, -(p.height - p.wall_thickness), 0.0), label="interior")
+    leg = leg_spec(p)
     for i, foot in enumerate(feet, start=1):
-        create_leg(
-            model,
-            foot,
-            name=f"leg_{i}",
-            thigh=2 * head,
-            shin=1.7 * head,
-            ankle=0.3 * head,
-            foot_length=1.15 * head,
-            num_toes=p.num_toes,
-            toe_threshold=TOE_THRESHOLD,
-            toe_length=0.18 * head,
-            thickness=thickness,
-        )
+        create_leg(model, foot, leg, name=f"leg_{i}")
     model.append(_lid(p))
-    lo, hi = model.vertices.min(axis=0), model.vertices.max(axis=0)
-    model.translate((-(lo[0] + hi[0]) / 2, -lo[1], -(lo[2] + hi[2]) / 2))
+    stand(model, centre_z=True)
     return model

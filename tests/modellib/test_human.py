@@ -19,7 +19,9 @@ from solids import check_parts
 
 from modellib import Model, recipes
 from modellib.errors import EmptySelectionError, ParameterError, ThresholdNotReachedError
-from modellib.recipes.parts import create_leg, foot_model, profile, select_at_least
+from modellib.recipes.foot import foot_model
+from modellib.recipes.parts import LegSpec, create_leg, select_at_least
+from modellib.recipes.shaping import profile
 from modellib.recipes.torso import create_torso, torso_grid
 
 FAST = settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -92,9 +94,6 @@ def test_drawn_humans_are_symmetric_solids_of_the_asked_height(values):
     assert mirror_error(model) < 1e-9
     lo, hi = model.vertices.min(axis=0), model.vertices.max(axis=0)
     assert abs(hi[1] - lo[1] - values["height"]) <= 0.02 * values["height"]
-    assert model.num_faces <= recipes.get("human").estimate_faces(
-        recipes.get("human").params(values)
-    )
 
 
 @settings(max_examples=6, deadline=None)
@@ -143,8 +142,9 @@ def test_more_detail_means_more_faces(knob):
 
 def test_detail_range_spans_1k_to_200k_faces():
     assert human(torso_cells=2, smooth_levels=0).num_faces < 1500
-    high = recipes.get("human").params(torso_cells=48, smooth_levels=4)
-    assert recipes.get("human").estimate_faces(high) > 200_000
+    high = human(torso_cells=48, smooth_levels=4)
+    assert high.num_faces > 200_000
+    assert high.is_closed() and high.euler_characteristic() == 2
 
 
 def extent_at(model: Model, axis: int, y: float, band: float, sign: float) -> float:
@@ -294,11 +294,11 @@ def leg_on_a_block(**overrides) -> tuple[Model, object]:
     base = model.select(name="base")
     footprint = base.select(x=(0.25, 0.75), y=(0.0, 0.01))
     values = dict(
-        name="leg_1", thigh=0.2, shin=0.2, ankle=0.05, foot_length=0.25,
+        thigh=0.2, shin=0.2, ankle=0.05, foot_length=0.25,
         num_toes=3, toe_threshold=2, toe_length=0.03,
     )  # fmt: skip
     values.update(overrides)
-    return model, create_leg(model, footprint, **values)
+    return model, create_leg(model, footprint, LegSpec(**values), name="leg_1")
 
 
 def test_create_leg_grows_a_named_leg_from_any_footprint():

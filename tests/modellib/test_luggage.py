@@ -4,10 +4,13 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.spatial import cKDTree
 
-from modellib import recipes
+from modellib import Model, recipes
 from modellib.curves import Bezier
-from modellib.recipes import egg, human, luggage, parts
+from modellib.recipes import luggage
+from modellib.recipes.human import HumanParams
+from modellib.recipes.parts import LegSpec, create_leg
 
 
 def leg_names(model):
@@ -30,10 +33,49 @@ def test_luggage_has_exactly_num_legs_disjoint_legs(num_legs, toes):
     assert model.is_closed() and model.is_manifold() and model.is_consistently_oriented()
 
 
-def test_legs_are_the_humans_leg_procedure():
-    assert luggage.create_leg is parts.create_leg
-    assert human.create_leg is parts.create_leg
-    assert egg.create_leg is parts.create_leg
+def part_vertices(model, name):
+    """The vertices of a part, moved so that its bounding box starts at the origin."""
+    v = model.vertices[model.selection(name).vertex_indices()]
+    return v - v.min(axis=0)
+
+
+def human_leg(leg_length: float, num_toes: int, thickness: float) -> LegSpec:
+    """The default human's leg in proportion, scaled to ``leg_length`` from hip to floor."""
+    h = HumanParams()
+    crotch = h.heads_tall * h.leg_ratio  # heads from the floor to the crotch
+    knee = crotch * h.knee_ratio
+    head = leg_length / crotch
+    return LegSpec(
+        thigh=(crotch - knee) * head,
+        shin=(knee - h.foot_height) * head,
+        ankle=h.foot_height * head,
+        foot_length=h.foot_length * head,
+        toe_length=h.toe_length * head,
+        num_toes=num_toes,
+        toe_threshold=luggage.TOE_THRESHOLD,
+        thickness=thickness,
+    )
+
+
+@pytest.mark.parametrize("values", [{}, {"leg_length": 0.6, "num_toes": 2, "num_legs": 4}])
+def test_every_leg_is_the_humans_leg_grown_by_create_leg(values):
+    p = recipes.get("luggage").params(values)
+    model = recipes.build("luggage", p)
+    # the same call on a bare block whose bottom is one footprint of the trunk's size
+    side = luggage.leg_footprint(p)
+    block = Model.box((side, 0.1, side), center=(0.0, 1.0, 0.0))
+    spec = human_leg(p.leg_length, p.num_toes, min(side, 0.3 * p.leg_length))
+    create_leg(block, block.select(y=(0.0, 0.01)), spec, name="leg")
+    expected = part_vertices(block, "leg")
+    assert block.selection("leg").bounding_box()[1][1] - block.vertices[:, 1].min() == (
+        pytest.approx(p.leg_length)
+    )
+    for i in range(1, p.num_legs + 1):
+        got = part_vertices(model, f"leg_{i}")
+        assert got.shape == expected.shape
+        distance, _ = cKDTree(expected).query(got)
+        assert distance.max() < 1e-9, f"leg_{i} is not the human's leg"
+        assert model.selection(f"leg_{i}").num_faces == block.selection("leg").num_faces
 
 
 def test_lid_top_lies_on_the_arch():

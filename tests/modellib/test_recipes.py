@@ -75,6 +75,28 @@ def test_drawn_parameters_build_valid_solids(name, data):
         assert model.num_faces <= recipe.estimate_faces(params)
 
 
+def slider_ends(name: str) -> list[dict]:
+    """Every numeric field at its minimum, then each alone at its minimum and maximum."""
+    props = recipes.get(name).Params.model_json_schema()["properties"]
+    numeric = {f: p for f, p in props.items() if p["type"] in ("number", "integer")}
+    ends = [{f: p["minimum"] for f, p in numeric.items()}]
+    return ends + [{f: p[end]} for f, p in numeric.items() for end in ("minimum", "maximum")]
+
+
+@pytest.mark.parametrize(
+    ("name", "values"), [(name, values) for name in NAMES for values in slider_ends(name)]
+)
+def test_face_estimate_bounds_the_model_at_the_slider_ends(name, values):
+    recipe = recipes.get(name)
+    if recipe.estimate_faces is None:
+        pytest.skip("no estimate")
+    try:
+        params = recipe.params(values)
+    except ValidationError:
+        pytest.skip("the cross-field checks reject these values")
+    assert recipe.build(params).num_faces <= recipe.estimate_faces(params)
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_schema_gives_every_field_bounds_units_and_steps(name):
     schema = recipes.get(name).Params.model_json_schema()
@@ -126,8 +148,13 @@ def test_table_matches_its_dimensions_and_face_count(length, width, height, segm
     model = recipes.build("table", length=length, width=width, height=height, leg_segments=segments)
     lo, hi = model.vertices.min(axis=0), model.vertices.max(axis=0)
     np.testing.assert_allclose(hi - lo, (length, height, width), rtol=0, atol=1e-12)
-    # a 5 × 1 × 5 block top, each leg adding 4 faces per segment
+    # a 5 × 1 × 5 block top, each leg adding 4 faces per segment; the estimate is exact
     assert model.num_faces == 2 * (25 + 5 + 5) + 16 * segments
+    assert model.num_faces == recipes.get("table").estimate_faces(
+        recipes.get("table").params(
+            length=length, width=width, height=height, leg_segments=segments
+        )
+    )
     legs = [model.selection(f"leg_{i}").face_mask() for i in range(1, 5)]
     assert not np.any(np.sum(legs, axis=0) > 1), "legs overlap"
 
@@ -149,3 +176,6 @@ def test_chair_back_and_stool():
     # the back region is a strip of 1 × n_x cells; its extrusion adds 2 n_x + 2 per segment
     n_x = 3  # seat breakpoints without inset: 0, leg, w - leg, w
     assert chair.num_faces - stool.num_faces == (2 * n_x + 2) * p.back_segments
+    estimate = recipes.get("chair").estimate_faces
+    assert chair.num_faces == estimate(p)
+    assert stool.num_faces == estimate(p.model_copy(update={"back_height": 0.0}))

@@ -1,0 +1,130 @@
+"""Building steps the recipes share: grid blocks, runs of extrusion rings, placing.
+
+`breakpoints` and `snapped_ratios` lay out a grid block with one cell under
+each leg or wall (table, chair, Luggage); `slab` and `grow_legs` make the
+table's and chair's top on four legs; `extrude_segment` grows a run of rings
+(every limb, leg and back); `ring_faces` is what one ring adds, which the face
+estimates count; `smooth` and `stand` finish a model on the ground.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..model import Model
+from ..selection import Selection
+
+MIN_CELL = 1e-4  # metres: cuts closer than this merge, so no sliver cells appear
+FOOTPRINT_Y = (0.0, 0.01)  # the seed's bottom slab: legs grow from a block's bottom 1 %
+
+
+def breakpoints(*cuts: float) -> np.ndarray:
+    """Sorted breakpoints (n,) from cut positions; cuts within `MIN_CELL` of the
+    previous kept one are dropped (the last cut, the far end, is always kept)."""
+    values = np.sort(np.asarray(cuts, dtype=np.float64))
+    kept = [values[-1]]
+    for v in values[-2::-1]:  # a handful of cuts, from the far end down
+        if kept[-1] - v >= MIN_CELL:
+            kept.append(v)
+    if kept[-1] != values[0]:
+        kept[-1] = values[0]  # keep the near end exactly
+    return np.array(kept[::-1])
+
+
+def snapped_ratios(cuts: np.ndarray, lo: float, hi: float) -> tuple[float, float]:
+    """Ratios of the breakpoints nearest to ``lo`` and ``hi`` along ``cuts`` (n,)."""
+    extent = cuts[-1] - cuts[0]
+    nearest = [cuts[np.argmin(np.abs(cuts - v))] for v in (lo, hi)]
+    return ((nearest[0] - cuts[0]) / extent, (nearest[1] - cuts[0]) / extent)
+
+
+def leg_cuts(extent: float, inset: float, thickness: float) -> list[float]:
+    """Cut positions along one axis for legs ``inset`` from both ends."""
+    return [0.0, inset, inset + thickness, extent - inset - thickness, extent - inset, extent]
+
+
+def block_faces(nx: int, ny: int, nz: int) -> int:
+    """Faces of a closed grid block of ``nx × ny × nz`` cells, ``2 (nx ny + ny nz + nz nx)``."""
+    return 2 * (nx * ny + ny * nz + nz * nx)
+
+
+def steps_for(length: float, step: float | None, minimum: int) -> int:
+    """Extrusion steps for a segment: about ``length / step``, at least ``minimum``."""
+    if step is None:
+        return minimum
+    return max(minimum, math.ceil(length / step - 1e-9))
+
+
+def extrude_segment(
+    model: Model, region: Selection, vector: Sequence[float], steps: int, name: str | None = None
+) -> Selection:
+    """Extrude ``region`` by ``vector`` in ``steps`` equal steps (one ring of side quads each).
+
+    With ``name``, the first step's new faces form that named selection; the later
+    steps inherit it through the labels. Returns the caps of the last step.
+    """
+    v = np.asarray(vector, dtype=np.float64) / steps
+    caps = model.extrude(region, v, label=name)
+    for _ in range(steps - 1):
+        caps = model.extrude(caps, v)
+    return caps
+
+
+def ring_faces(region: Selection) -> int:
+    """Faces one extrusion ring of ``region`` adds: its region-boundary half-edges."""
+    topo = region.model.topology
+    inside = region.face_mask()
+    rc = np.flatnonzero(inside[topo.face_of_corner])
+    twin = topo.twin[rc]
+    return int(np.count_nonzero((twin < 0) | ~inside[topo.face_of_corner[twin]]))
+
+
+def slab(
+    length: float,
+    width: float,
+    thickness: float,
+    top_height: float,
+    leg_thickness: float,
+    leg_inset: float,
+    *,
+    name: str,
+    extra_z_cuts: tuple[float, ...] = (),
+) -> tuple[Model, Selection, list[Selection]]:
+    """A slab (x: length, z: width) whose top is at ``top_height``, and its leg footprints.
+
+    Returns the model, the named slab selection and the four footprints on its
+    bottom (front-left first), each one cell of the grid, all taken before any leg
+    grows (legs join the slab's bounding box).
+    """
+    xs = breakpoints(*leg_cuts(length, leg_inset, leg_thickness))
+    zs = breakpoints(*leg_cuts(width, leg_inset, leg_thickness), *extra_z_cuts)
+    model = Model.block(xs - length / 2, [top_height - thickness, top_height], zs - width / 2)
+    top = model.select(name=name)
+    reach = leg_inset + leg_thickness
+    near_x, near_z = snapped_ratios(xs, leg_inset, reach), snapped_ratios(zs, leg_inset, reach)
+    far_x = snapped_ratios(xs, length - reach, length - leg_inset)
+    far_z = snapped_ratios(zs, width - reach, width - leg_inset)
+    corners = [(far_x, far_z), (near_x, far_z), (far_x, near_z), (near_x, near_z)]
+    return model, top, [top.select(x=x, y=FOOTPRINT_Y, z=z) for x, z in corners]
+
+
+def grow_legs(model: Model, feet: Sequence[Selection], length: float, segments: int) -> None:
+    """Legs ``leg_1`` … grown down by ``length`` from ``feet`` in ``segments`` rings each."""
+    for i, foot in enumerate(feet, start=1):
+        extrude_segment(model, foot, (0.0, -length, 0.0), segments, f"leg_{i}")
+
+
+def smooth(model: Model, levels: int, smoothness: float = 1.0) -> None:
+    """``levels`` uniform √2 steps over the whole model (none for 0)."""
+    if levels:
+        model.subdivide(smoothness=smoothness, levels=levels)
+
+
+def stand(model: Model, *, centre_z: bool = False) -> None:
+    """Translate ``model`` onto y = 0, centred on x = 0 (and on z = 0 with ``centre_z``)."""
+    lo, hi = model.vertices.min(axis=0), model.vertices.max(axis=0)
+    dz = -(lo[2] + hi[2]) / 2 if centre_z else 0.0
+    model.translate((-(lo[0] + hi[0]) / 2, -lo[1], dz))

@@ -1,0 +1,54 @@
+"""Parameter fields and checks that several recipes declare alike.
+
+Each factory returns a fresh `param` field, so a recipe keeps its own field
+order (the order of its sliders) while the bounds, description, unit and step
+of a shared parameter have one home.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..errors import ParameterError
+from .registry import param
+
+
+def num_toes(default: int) -> Any:
+    """Toes per foot (Algorithm 4)."""
+    return param(default, ge=1, le=10, description="Toes per foot", unit="toes", step=1)
+
+
+def toe_threshold() -> Any:
+    """Algorithm 4's threshold: the faces every toe grows from."""
+    return param(
+        4, ge=1, le=64, description="Faces every toe is grown from (Algorithm 4 threshold)",
+        unit="faces", step=1,
+    )  # fmt: skip
+
+
+def smooth_levels(default: int, most: int) -> Any:
+    """√2 levels over the finished model (the level of detail)."""
+    description = "√2 subdivision levels applied at the end (level of detail)"
+    return param(default, ge=0, le=most, description=description, unit="levels", step=1)
+
+
+def leg_segments() -> Any:
+    """Extrusion rings of a furniture leg."""
+    return param(
+        3, ge=1, le=12, description="Extrusion segments per leg (detail)", unit="segments", step=1
+    )
+
+
+def check_foot_reach(
+    foot_length: float, toe_length: float, ankle: float, minimum: float, unit: str
+) -> None:
+    """Raise `ParameterError` on ``foot_length`` unless the foot reaches ``minimum`` in
+    front of an ankle ``ankle`` deep before its toes (all in ``unit``)."""
+    reach = foot_length - toe_length - ankle
+    if reach < minimum:
+        raise ParameterError(
+            "foot_length",
+            f"{foot_length} {unit} leaves {reach:.3g} {unit} in front of the ankle "
+            f"({ankle:.3g} {unit} deep) before toes of {toe_length} {unit}; "
+            f"at least {minimum} {unit} is needed",
+        )

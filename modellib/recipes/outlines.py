@@ -1,0 +1,212 @@
+"""The outline tables: every part's shaping curves as named numbers (spec §5.4).
+
+One typed table per part. A limb's `Outline` gives, at named stations along it,
+its half-width to the sides and its reach to the front and back, as fractions
+of a reference half-width that the limb's procedure supplies (the thigh's width
+at the hip, the arm's thickness, ...). The torso's table is Algorithm 3's
+curves with the paper's control points in place, as fractions of the torso's
+bounding box, filled in from the Figure 5 knobs (`TorsoShape`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+Mark = tuple[int, float]  # (segment index, fraction of that segment) from a limb's root
+
+
+def _same_lengths(table: object) -> None:
+    """Every tuple field of a table has one entry per station."""
+    n = len(table.names)  # type: ignore[attr-defined]
+    for f in fields(table):  # type: ignore[arg-type]
+        value = getattr(table, f.name)
+        if isinstance(value, tuple) and len(value) != n:
+            raise ValueError(f"{f.name}: {len(value)} entries for {n} stations")
+
+
+@dataclass(frozen=True)
+class Outline:
+    """A limb's outline (front and side views) at named stations from its root.
+
+    Attributes
+    ----------
+    names : (n,) landmarks at the stations
+    stations : (n,) `Mark` positions along the limb's segments
+    sides : (n,) half-width to either side (for the arm: half its thickness, along y)
+    front, back : (n,) reach in front of / behind the centre line (along z)
+    """
+
+    names: tuple[str, ...]
+    stations: tuple[Mark, ...]
+    sides: tuple[float, ...]
+    front: tuple[float, ...]
+    back: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        _same_lengths(self)
+
+    def scaled(self, across: float, depth: float) -> tuple[np.ndarray, ...]:
+        """``(sides, front, back)`` (n,) in metres: fractions times the references
+        ``across`` (for `sides`) and ``depth`` (for `front` and `back`)."""
+        return (
+            across * np.asarray(self.sides),
+            depth * np.asarray(self.front),
+            depth * np.asarray(self.back),
+        )
+
+
+@dataclass(frozen=True)
+class FootOutline:
+    """The foot from the heel (its axis is +z; the sole stays flat).
+
+    Attributes
+    ----------
+    names : (n,) landmarks
+    stations : (n,) fractions of the foot's length from the heel
+    sides : (n,) half-width, fraction of half the ankle ring's width
+    top : (n,) height of the upper outline above the sole, fraction of the ankle's height
+    """
+
+    names: tuple[str, ...]
+    stations: tuple[float, ...]
+    sides: tuple[float, ...]
+    top: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        _same_lengths(self)
+
+
+# fmt: off
+LEG = Outline(  # thigh, shin, ankle ring; reference: half the thigh's width at the hip
+    names=("hip", "upper thigh", "above the knee", "knee", "calf", "lower calf", "ankle", "sole"),
+    stations=((0, 0.0), (0, 0.36), (0, 0.8), (0, 1.0), (1, 0.24), (1, 0.56), (1, 1.0), (2, 1.0)),
+    sides=(1.0, 0.86, 0.66, 0.56, 0.62, 0.46, 0.36, 0.4),
+    front=(0.8, 0.82, 0.62, 0.56, 0.52, 0.42, 0.36, 0.4),
+    back=(0.9, 0.84, 0.64, 0.56, 0.72, 0.46, 0.36, 0.5),
+)
+FOOT = FootOutline(
+    names=("heel", "arch", "ball", "toe joints", "toe end"),
+    stations=(0.0, 0.25, 0.6, 0.8, 1.0),
+    sides=(1.0, 1.1, 1.45, 1.45, 1.3),
+    top=(1.0, 1.0, 0.75, 0.62, 0.58),
+)
+ARM = Outline(  # T-pose: upper arm, forearm, hand (palm down); reference: half the thickness
+    names=("shoulder", "deltoid", "elbow", "forearm", "wrist", "palm", "fingertips"),
+    stations=((0, 0.0), (0, 0.45), (0, 1.0), (1, 0.35), (1, 1.0), (2, 0.45), (2, 1.0)),
+    sides=(1.05, 0.88, 0.7, 0.72, 0.45, 0.28, 0.18),  # thickness (y)
+    front=(1.0, 0.86, 0.7, 0.78, 0.5, 1.1, 0.9),  # width (z), the same to the back
+    back=(1.0, 0.86, 0.7, 0.78, 0.5, 1.1, 0.9),
+)
+NECK = Outline(  # the neck segment; reference: half the neck's width
+    names=("neck base", "mid-neck", "chin"),
+    stations=((0, 0.0), (0, 0.5), (1, 0.0)),
+    sides=(1.3, 1.0, 1.0),
+    front=(1.3, 1.0, 1.0),
+    back=(1.3, 1.0, 1.0),
+)
+HEAD = Outline(  # the head segment; reference: half the head's width / depth
+    names=("jaw", "cheek", "temple", "crown", "top"),
+    stations=((1, 0.12), (1, 0.35), (1, 0.6), (1, 0.85), (1, 1.0)),
+    sides=(0.78, 0.95, 1.0, 0.85, 0.45),
+    front=(0.85, 0.95, 0.95, 0.8, 0.4),
+    back=(0.75, 1.05, 1.08, 0.9, 0.45),
+)
+# fmt: on
+
+
+@dataclass(frozen=True)
+class TorsoShape:
+    """Outline knobs of the torso curves (Algorithm 3 and Figure 5).
+
+    Attributes
+    ----------
+    waist, hips : full width at the waist / at the hips, as fractions of the block width
+    chest : depth of the chest in front of the centre, as a fraction of the half-depth
+    belly : abdomen forward of a flat front, as a fraction of the block depth
+    buttocks : buttocks behind a flat back, as a fraction of the block depth
+    shoulder_slope : drop of the shoulder tips below the neck base, in metres
+    """
+
+    waist: float = 0.72
+    hips: float = 0.86
+    chest: float = 0.82
+    belly: float = 0.0
+    buttocks: float = 0.1
+    shoulder_slope: float = 0.03
+
+
+@dataclass(frozen=True)
+class Profile:
+    """One outline curve: distances from the centre line at named stations.
+
+    Attributes
+    ----------
+    names : (n,) landmarks
+    stations : (n,) fractions of the part's height from its bottom (the crotch)
+    widths : (n,) distances, fractions of the part's half-extent across
+    """
+
+    names: tuple[str, ...]
+    stations: tuple[float, ...]
+    widths: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        _same_lengths(self)
+
+
+@dataclass(frozen=True)
+class TorsoOutline:
+    """Algorithm 3's torso curves, as fractions of the torso's bounding box.
+
+    Attributes
+    ----------
+    sides : front view, the half-width on either side
+    front, back : side view, the reach in front of and behind the centre
+    section_corner, section_middle : top view, the reach to the front and back at the
+        torso's sides and at its centre line (the cross-section reads round)
+    """
+
+    sides: Profile
+    front: Profile
+    back: Profile
+    section_corner: float = 0.8
+    section_middle: float = 1.2
+
+
+def torso_outline(shape: TorsoShape) -> TorsoOutline:
+    """The torso's curves for the knobs of ``shape`` (spec §5.4).
+
+    The seed shapes each side to a quadratic Bézier through CP1 = (maxX, maxY),
+    CP2 = (maxX − 0.15·minMax, maxY/2) and CP3 = (maxX − 0.1·minMax, minY), with
+    ``minMax`` read as the width W. In half-widths from the centre line those are
+    1.0 at the top, 1 − 2·0.15 = 0.70 at mid-height and 1 − 2·0.1 = 0.80 at the
+    bottom: the ``sides`` stations "shoulders (CP1)", "waist (CP2)" and "crotch (CP3)",
+    whose widths here are the knobs ``waist`` (0.72 by default) and ``hips`` (0.86).
+    Stations between them keep the hips full, the waist long and the chest broad
+    where the arms attach; the front and back curves carry the Figure 5 knobs
+    ``belly`` and ``buttocks``.
+    """
+    belly, seat, chest = shape.belly, shape.buttocks, shape.chest
+    # fmt: off
+    return TorsoOutline(
+        sides=Profile(
+            names=("crotch (CP3)", "hips", "lower waist", "waist (CP2)", "chest", "armpits",
+                   "shoulders (CP1)"),
+            stations=(0.0, 0.15, 0.36, 0.5, 0.7, 0.86, 1.0),
+            widths=(shape.hips, shape.hips, shape.waist, shape.waist, 0.93, 1.0, 1.0),
+        ),
+        front=Profile(
+            names=("crotch", "lower belly", "belly", "chest", "upper chest", "neck base"),
+            stations=(0.0, 0.2, 0.42, 0.68, 0.82, 1.0),
+            widths=(0.45, 0.62 + belly * 1.2, 0.6 + belly * 2, chest, chest, 0.55),
+        ),
+        back=Profile(
+            names=("crotch", "buttocks", "small of the back", "back", "shoulder blades",
+                   "neck base"),
+            stations=(0.0, 0.12, 0.38, 0.6, 0.8, 1.0),
+            widths=(0.55, 0.7 + seat * 2, 0.55, 0.58, 0.72, 0.6),
+        ),
+    )
+    # fmt: on
