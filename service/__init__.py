@@ -1,4 +1,14 @@
 """procmod's web service: FastAPI routes that build, cache and serve recipe models.
 
-Start it with ``python -m service``; the app comes from `service.app.create_app`.
+Start it with ``procmod serve`` or ``python -m service``; the app comes from
+`service.app.create_app`. Modules import only downwards, in this order:
+
+- ``cli``, ``__main__``: the ``procmod`` console script (the library's commands plus ``serve``)
+- ``app``: the application factory (routers, middleware, handlers, static mount)
+- ``routes``, ``fastpath``: parse requests (typed routes; cache-hit middleware)
+- ``deps``: what routes take from a request (the service, the format)
+- ``responses``: the HTTP side, `ModelService` (the one hit path, 304s, cached entries)
+- ``builds``: the build side, `Builder` (face budget, worker pool) and `build_model`
+- ``cache``, ``config``, ``errors``, ``limits``: the byte LRU, settings, exceptions and
+  their answers, request-size and media-type limits
 """
