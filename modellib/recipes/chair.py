@@ -19,40 +19,18 @@ from .registry import RecipeParams, param, register
 class ChairParams(RecipeParams):
     """Parameters of the chair."""
 
-    seat_height: float = param(
-        0.45, ge=0.30, le=0.60, description="Height of the seat's top surface", unit="m", step=0.01
+    seat_height: float = fields.metres(0.45, 0.3, 0.6, "Height of the seat's top surface")
+    seat_width: float = fields.metres(0.45, 0.35, 0.7, "Seat width (x)")
+    seat_depth: float = fields.metres(0.45, 0.35, 0.6, "Seat depth (z)")
+    seat_thickness: float = fields.metres(0.04, 0.015, 0.1, "Seat thickness", step=0.005)
+    leg_thickness: float = fields.metres(0.04, 0.02, 0.1, "Side of the square legs", step=0.005)
+    leg_inset: float = fields.metres(
+        0.0, 0.0, 0.1, "Distance of the legs from the seat's edges", step=0.005
     )
-    seat_width: float = param(
-        0.45, ge=0.35, le=0.70, description="Seat width (x)", unit="m", step=0.01
+    back_height: float = fields.metres(
+        0.4, 0.0, 0.9, "Back height above the seat (below 0.1 mm: a stool)"
     )
-    seat_depth: float = param(
-        0.45, ge=0.35, le=0.60, description="Seat depth (z)", unit="m", step=0.01
-    )
-    seat_thickness: float = param(
-        0.04, ge=0.015, le=0.10, description="Seat thickness", unit="m", step=0.005
-    )
-    leg_thickness: float = param(
-        0.04, ge=0.02, le=0.10, description="Side of the square legs", unit="m", step=0.005
-    )
-    leg_inset: float = param(
-        0.0,
-        ge=0.0,
-        le=0.10,
-        description="Distance of the legs from the seat's edges",
-        unit="m",
-        step=0.005,
-    )
-    back_height: float = param(
-        0.40,
-        ge=0.0,
-        le=0.90,
-        description="Back height above the seat (below 0.1 mm: a stool)",
-        unit="m",
-        step=0.01,
-    )
-    back_thickness: float = param(
-        0.04, ge=0.015, le=0.10, description="Thickness of the back", unit="m", step=0.005
-    )
+    back_thickness: float = fields.metres(0.04, 0.015, 0.1, "Thickness of the back", step=0.005)
     leg_segments: int = fields.leg_segments()
     back_segments: int = param(
         4,
@@ -74,6 +52,13 @@ class ChairParams(RecipeParams):
             raise ParameterError("back_thickness", "must be less than half the seat depth")
         return self
 
+    def estimate_faces(self) -> int:
+        """The face count, from the seat alone: each ring of a leg or of the back adds
+        `ring_faces` of its footprint."""
+        model, feet, strip = seat_parts(self)
+        back = 0 if strip is None else ring_faces(strip) * self.back_segments
+        return model.num_faces + sum(map(ring_faces, feet)) * self.leg_segments + back
+
 
 def seat_parts(p: ChairParams) -> tuple[Model, list[Selection], Selection | None]:
     """The seat, the footprints of its legs, and the strip of its top the back grows
@@ -94,21 +79,7 @@ def seat_parts(p: ChairParams) -> tuple[Model, list[Selection], Selection | None
     return model, feet, strip
 
 
-def estimate_faces(p: ChairParams) -> int:
-    """The face count, from the seat alone: each ring of a leg or of the back adds
-    `ring_faces` of its footprint."""
-    model, feet, strip = seat_parts(p)
-    back = 0 if strip is None else ring_faces(strip) * p.back_segments
-    return model.num_faces + sum(map(ring_faces, feet)) * p.leg_segments + back
-
-
-@register(
-    name="chair",
-    title="Chair",
-    version=1,
-    params=ChairParams,
-    estimate_faces=estimate_faces,
-)
+@register(name="chair", title="Chair", version=1, params=ChairParams)
 def build_chair(p: ChairParams) -> Model:
     """A chair: a seat on four legs and a back grown from its rear edge (paper Experiment 2)."""
     model, feet, strip = seat_parts(p)

@@ -37,13 +37,10 @@ MIN_FOOT = 0.02  # metres the foot must reach in front of the ankle before its t
 class EggParams(RecipeParams):
     """Parameters of the egg-shaped human."""
 
-    egg_width: float = param(0.45, ge=0.2, le=1.0, description="Egg width", unit="m", step=0.01)
-    egg_height: float = param(0.65, ge=0.2, le=1.0, description="Egg height", unit="m", step=0.01)
-    egg_depth: float = param(0.40, ge=0.2, le=1.0, description="Egg depth", unit="m", step=0.01)
-    taper: float = param(
-        0.15, ge=0.0, le=0.5, description="Narrowing of the egg towards its top",
-        unit="", step=0.01,
-    )  # fmt: skip
+    egg_width: float = fields.metres(0.45, 0.2, 1.0, "Egg width")
+    egg_height: float = fields.metres(0.65, 0.2, 1.0, "Egg height")
+    egg_depth: float = fields.metres(0.4, 0.2, 1.0, "Egg depth")
+    taper: float = fields.fraction(0.15, 0.0, 0.5, "Narrowing of the egg towards its top")
     levels: int = param(
         8, ge=8, le=11, description="√2 subdivision levels that round the box into an egg",
         unit="levels", step=1,
@@ -51,24 +48,16 @@ class EggParams(RecipeParams):
     min_faces: int = param(
         4, ge=1, le=16, description="Faces each limb is grown from", unit="faces", step=1
     )
-    arm_length: float = param(
-        0.6, ge=0.2, le=1.0, description="Arm length, shoulder to fingertips", unit="m", step=0.01
+    arm_length: float = fields.metres(0.6, 0.2, 1.0, "Arm length, shoulder to fingertips")
+    arm_thickness: float = fields.metres(
+        0.08, 0.03, 0.2, "Arm thickness at the shoulder", step=0.005
     )
-    arm_thickness: float = param(
-        0.08, ge=0.03, le=0.2, description="Arm thickness at the shoulder", unit="m", step=0.005
-    )
-    leg_length: float = param(
-        0.7, ge=0.2, le=1.2, description="Leg length, egg to sole", unit="m", step=0.01
-    )
-    leg_thickness: float = param(
-        0.09, ge=0.04, le=0.3, description="Thigh width at the egg", unit="m", step=0.005
-    )
-    foot_length: float = param(
-        0.24, ge=0.1, le=0.4, description="Foot length, heel to toe tips", unit="m", step=0.01
-    )
+    leg_length: float = fields.metres(0.7, 0.2, 1.2, "Leg length, egg to sole")
+    leg_thickness: float = fields.metres(0.09, 0.04, 0.3, "Thigh width at the egg", step=0.005)
+    foot_length: float = fields.metres(0.24, 0.1, 0.4, "Foot length, heel to toe tips")
     num_toes: int = fields.num_toes(5)
     toe_threshold: int = fields.toe_threshold()
-    toe_length: float = param(0.04, ge=0.01, le=0.1, description="Toe length", unit="m", step=0.005)
+    toe_length: float = fields.metres(0.04, 0.01, 0.1, "Toe length", step=0.005)
     smooth_levels: int = fields.smooth_levels(1, most=3)
 
     @model_validator(mode="after")
@@ -97,6 +86,20 @@ class EggParams(RecipeParams):
             toe_threshold=self.toe_threshold,
             thickness=self.leg_thickness,
         )
+
+    def estimate_faces(self) -> int:
+        """An upper estimate of the face count: the egg and its footprints are built (a few
+        ms), the limbs counted as rings of footprint-outline faces (`ring_faces`, with at
+        most that many across an ankle's front, `LegSpec.faces`), and each smoothing
+        level at most doubles the count."""
+        model, arms, legs, step = egg_and_footprints(self)
+        arm, leg = self.arm, self.leg
+        total = model.num_faces
+        for side in SIDES:
+            total += ring_faces(arms[side]) * sum(arm.rings(step))
+            ring = ring_faces(legs[side])
+            total += leg.faces(ring, ring, step)
+        return total * 2**self.smooth_levels
 
 
 def create_egg(p: EggParams, bottom: float) -> Model:
@@ -155,28 +158,7 @@ def egg_and_footprints(p: EggParams) -> tuple[Model, dict, dict, float]:
     return model, arms, legs, p.egg_height / 2 ** (p.levels / 2)
 
 
-def estimate_faces(p: EggParams) -> int:
-    """An upper estimate of the face count: the egg and its footprints are built (a few
-    ms), the limbs counted as rings of footprint-outline faces (`ring_faces`, with at
-    most that many across an ankle's front, `LegSpec.faces`), and each smoothing
-    level at most doubles the count."""
-    model, arms, legs, step = egg_and_footprints(p)
-    arm, leg = p.arm, p.leg
-    total = model.num_faces
-    for side in SIDES:
-        total += ring_faces(arms[side]) * sum(arm.rings(step))
-        ring = ring_faces(legs[side])
-        total += leg.faces(ring, ring, step)
-    return total * 2**p.smooth_levels
-
-
-@register(
-    name="egg_human",
-    title="Egg-shaped human",
-    version=1,
-    params=EggParams,
-    estimate_faces=estimate_faces,
-)
+@register(name="egg_human", title="Egg-shaped human", version=1, params=EggParams)
 def build_egg_human(p: EggParams) -> Model:
     """Humpty-Dumpty: the human's arms and legs on an egg-shaped torso, no head (Experiment 3)."""
     model, arms, legs, step = egg_and_footprints(p)

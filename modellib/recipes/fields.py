@@ -2,7 +2,8 @@
 
 Each factory returns a fresh `param` field, so a recipe keeps its own field
 order (the order of its sliders) while the bounds, description, unit and step
-of a shared parameter have one home.
+of a shared parameter have one home; `heads`, `metres` and `fraction` give
+each unit its slider step.
 """
 
 from __future__ import annotations
@@ -11,6 +12,21 @@ from typing import Any
 
 from ..errors import ParameterError
 from .registry import param
+
+
+def heads(default: float, lo: float, hi: float, description: str, *, step: float = 0.01) -> Any:
+    """A length in head units (height / heads_tall) from ``lo`` to ``hi``."""
+    return param(default, ge=lo, le=hi, description=description, unit="heads", step=step)
+
+
+def metres(default: float, lo: float, hi: float, description: str, *, step: float = 0.01) -> Any:
+    """A length in metres from ``lo`` to ``hi``."""
+    return param(default, ge=lo, le=hi, description=description, unit="m", step=step)
+
+
+def fraction(default: float, lo: float, hi: float, description: str, *, step: float = 0.01) -> Any:
+    """A ratio (no unit) from ``lo`` to ``hi``."""
+    return param(default, ge=lo, le=hi, description=description, unit="", step=step)
 
 
 def num_toes(default: int) -> Any:

@@ -46,89 +46,48 @@ LEG_X = {"left": (0.5, 1.0), "right": (0.0, 0.5)}  # leftLegSel, rightLegSel (y:
 class HumanParams(RecipeParams):
     """Parameters of the human; lengths in heads are multiples of height / heads_tall."""
 
-    height: float = param(1.80, ge=1.0, le=2.3, description="Overall height", unit="m", step=0.01)
-    heads_tall: float = param(
-        8.0, ge=6.0, le=9.0, description="Height in head lengths (8: Loomis ideal, 7.5: average)",
-        unit="heads", step=0.1,
-    )  # fmt: skip
-    leg_ratio: float = param(
-        0.5, ge=0.4, le=0.6, description="Crotch height as a fraction of the height",
-        unit="", step=0.01,
-    )  # fmt: skip
-    knee_ratio: float = param(
-        0.5, ge=0.35, le=0.65, description="Knee height as a fraction of the crotch height",
-        unit="", step=0.01,
-    )  # fmt: skip
-    torso_width: float = param(
-        1.77, ge=1.2, le=2.5, description="Torso width at the shoulders", unit="heads", step=0.01
+    height: float = fields.metres(1.8, 1.0, 2.3, "Overall height")
+    heads_tall: float = fields.heads(
+        8.0, 6.0, 9.0, "Height in head lengths (8: Loomis ideal, 7.5: average)", step=0.1
     )
-    torso_depth: float = param(
-        1.28, ge=0.8, le=1.8, description="Depth of the torso block before shaping",
-        unit="heads", step=0.01,
-    )  # fmt: skip
-    neck_length: float = param(
-        0.33, ge=0.1, le=0.7, description="Neck length (pit of the neck to chin)",
-        unit="heads", step=0.01,
-    )  # fmt: skip
-    neck_width: float = param(
-        0.5, ge=0.3, le=0.8, description="Neck width", unit="heads", step=0.01
+    leg_ratio: float = fields.fraction(0.5, 0.4, 0.6, "Crotch height as a fraction of the height")
+    knee_ratio: float = fields.fraction(
+        0.5, 0.35, 0.65, "Knee height as a fraction of the crotch height"
     )
-    head_width: float = param(
-        0.7, ge=0.5, le=1.0, description="Head width", unit="heads", step=0.01
-    )
-    head_depth: float = param(
-        0.85, ge=0.6, le=1.2, description="Head depth (front to back)", unit="heads", step=0.01
-    )
-    upper_arm: float = param(
-        1.3, ge=0.9, le=1.7, description="Upper arm, shoulder to elbow", unit="heads", step=0.01
-    )
-    forearm: float = param(
-        1.1, ge=0.8, le=1.5, description="Forearm, elbow to wrist", unit="heads", step=0.01
-    )
-    hand: float = param(0.75, ge=0.5, le=1.0, description="Hand length", unit="heads", step=0.01)
-    arm_thickness: float = param(
-        0.45, ge=0.25, le=0.8, description="Arm thickness at the shoulder", unit="heads", step=0.01
-    )
-    foot_length: float = param(
-        1.15, ge=0.7, le=1.5, description="Foot length, heel to toe tips", unit="heads", step=0.01
-    )
-    foot_height: float = param(
-        0.3, ge=0.15, le=0.5, description="Ankle height above the sole", unit="heads", step=0.01
-    )
+    torso_width: float = fields.heads(1.77, 1.2, 2.5, "Torso width at the shoulders")
+    torso_depth: float = fields.heads(1.28, 0.8, 1.8, "Depth of the torso block before shaping")
+    neck_length: float = fields.heads(0.33, 0.1, 0.7, "Neck length (pit of the neck to chin)")
+    neck_width: float = fields.heads(0.5, 0.3, 0.8, "Neck width")
+    head_width: float = fields.heads(0.7, 0.5, 1.0, "Head width")
+    head_depth: float = fields.heads(0.85, 0.6, 1.2, "Head depth (front to back)")
+    upper_arm: float = fields.heads(1.3, 0.9, 1.7, "Upper arm, shoulder to elbow")
+    forearm: float = fields.heads(1.1, 0.8, 1.5, "Forearm, elbow to wrist")
+    hand: float = fields.heads(0.75, 0.5, 1.0, "Hand length")
+    arm_thickness: float = fields.heads(0.45, 0.25, 0.8, "Arm thickness at the shoulder")
+    foot_length: float = fields.heads(1.15, 0.7, 1.5, "Foot length, heel to toe tips")
+    foot_height: float = fields.heads(0.3, 0.15, 0.5, "Ankle height above the sole")
     num_toes: int = fields.num_toes(5)
     toe_threshold: int = fields.toe_threshold()
-    toe_length: float = param(
-        0.18, ge=0.05, le=0.4, description="Toe length", unit="heads", step=0.01
+    toe_length: float = fields.heads(0.18, 0.05, 0.4, "Toe length")
+    waist: float = fields.fraction(0.72, 0.5, 1.0, "Waist width, fraction of the torso width")
+    hips: float = fields.fraction(0.86, 0.6, 1.0, "Hip width, fraction of the torso width")
+    belly: float = fields.fraction(
+        0.0, -0.1, 0.4, "Abdomen forward of a flat front, fraction of the depth"
     )
-    waist: float = param(
-        0.72, ge=0.5, le=1.0, description="Waist width, fraction of the torso width",
-        unit="", step=0.01,
-    )  # fmt: skip
-    hips: float = param(
-        0.86, ge=0.6, le=1.0, description="Hip width, fraction of the torso width",
-        unit="", step=0.01,
-    )  # fmt: skip
-    belly: float = param(
-        0.0, ge=-0.1, le=0.4, description="Abdomen forward of a flat front, fraction of the depth",
-        unit="", step=0.01,
-    )  # fmt: skip
-    buttocks: float = param(
-        0.1, ge=0.0, le=0.4, description="Buttocks behind a flat back, fraction of the depth",
-        unit="", step=0.01,
-    )  # fmt: skip
-    shoulder_slope: float = param(
-        0.15, ge=0.0, le=0.4, description="Drop of the shoulder tips below the neck base",
-        unit="heads", step=0.01,
-    )  # fmt: skip
+    buttocks: float = fields.fraction(
+        0.1, 0.0, 0.4, "Buttocks behind a flat back, fraction of the depth"
+    )
+    shoulder_slope: float = fields.heads(
+        0.15, 0.0, 0.4, "Drop of the shoulder tips below the neck base"
+    )
     torso_cells: int = param(
         6, ge=2, le=48, description="Cells along the torso height (level of detail)",
         unit="cells", step=1,
     )  # fmt: skip
     smooth_levels: int = fields.smooth_levels(2, most=4)
-    smoothness: float = param(
-        1.0, ge=0.0, le=1.0, description="Smoothing of those levels (0: flat, 1: smooth)",
-        unit="", step=0.05,
-    )  # fmt: skip
+    smoothness: float = fields.fraction(
+        1.0, 0.0, 1.0, "Smoothing of those levels (0: flat, 1: smooth)", step=0.05
+    )
 
     @property
     def head_unit(self) -> float:
@@ -173,6 +132,22 @@ class HumanParams(RecipeParams):
             self.foot_length, self.toe_length, self.ankle_depth, MIN_FOOT_HEADS, "heads"
         )
         return self
+
+    def estimate_faces(self) -> int:
+        """An upper estimate of the face count, from the plan alone (no mesh is built).
+
+        Every extrusion ring adds one face per footprint boundary edge (a footprint of
+        a × b torso cells has 2 (a + b)), with the rings the specs give; the legs add
+        their feet and toes (`LegSpec.faces`), and each smoothing level at most doubles
+        the count (a √2 step makes one face per edge).
+        """
+        plan = Plan.of(self)
+        g, u = plan.grid, plan.step
+        head = 2 * (_cells_within(HEAD_X, g.nx) + g.nz) * sum(plan.head.rings(u))
+        arm = 2 * (plan.arm_rows + plan.arm_cols) * sum(plan.arm.rings(u))
+        k = g.nx // 2  # the torso columns under one leg
+        leg = plan.leg.faces(2 * (k + g.nz), k, u)
+        return (g.num_faces + head + 2 * (arm + leg)) * 2**self.smooth_levels
 
 
 @dataclass(frozen=True)
@@ -258,30 +233,7 @@ def _cells_within(ratios: tuple[float, float], n: int) -> int:
     return math.floor(ratios[1] * n + 1e-9) - math.ceil(ratios[0] * n - 1e-9)
 
 
-def estimate_faces(p: HumanParams) -> int:
-    """An upper estimate of the face count, from the plan alone (no mesh is built).
-
-    Every extrusion ring adds one face per footprint boundary edge (a footprint of
-    a × b torso cells has 2 (a + b)), with the rings the specs give; the legs add
-    their feet and toes (`LegSpec.faces`), and each smoothing level at most doubles
-    the count (a √2 step makes one face per edge).
-    """
-    plan = Plan.of(p)
-    g, u = plan.grid, plan.step
-    head = 2 * (_cells_within(HEAD_X, g.nx) + g.nz) * sum(plan.head.rings(u))
-    arm = 2 * (plan.arm_rows + plan.arm_cols) * sum(plan.arm.rings(u))
-    k = g.nx // 2  # the torso columns under one leg
-    leg = plan.leg.faces(2 * (k + g.nz), k, u)
-    return (g.num_faces + head + 2 * (arm + leg)) * 2**p.smooth_levels
-
-
-@register(
-    name="human",
-    title="Human",
-    version=1,
-    params=HumanParams,
-    estimate_faces=estimate_faces,
-)
+@register(name="human", title="Human", version=1, params=HumanParams)
 def build_human(p: HumanParams) -> Model:
     """A human figure in T-pose: torso, neck and head, arms, legs, feet and toes (Experiment 1).
 

@@ -2,7 +2,9 @@
 
 The trunk is hollowed by extruding its top inward; the lid is a separate block
 shaped onto an arch by the curve tool; the legs are grown from footprints on
-the trunk's base by the very leg procedure the human uses (`parts.create_leg`).
+the trunk's base by the very leg procedure the human uses (`parts.create_leg`),
+in the default human's proportions (`HumanParams().leg_spec`) scaled to the
+Luggage's leg length.
 """
 
 from __future__ import annotations
@@ -31,32 +33,21 @@ HUMAN = HumanParams()  # the legs are the default human's, scaled to leg_length
 class LuggageParams(RecipeParams):
     """Parameters of the Luggage."""
 
-    length: float = param(0.90, ge=0.4, le=2.0, description="Trunk length (x)", unit="m", step=0.01)
-    depth: float = param(0.55, ge=0.3, le=1.2, description="Trunk depth (z)", unit="m", step=0.01)
-    height: float = param(0.50, ge=0.25, le=1.0, description="Trunk height", unit="m", step=0.01)
-    wall_thickness: float = param(
-        0.03, ge=0.01, le=0.10, description="Thickness of the walls and floor", unit="m", step=0.005
+    length: float = fields.metres(0.9, 0.4, 2.0, "Trunk length (x)")
+    depth: float = fields.metres(0.55, 0.3, 1.2, "Trunk depth (z)")
+    height: float = fields.metres(0.5, 0.25, 1.0, "Trunk height")
+    wall_thickness: float = fields.metres(
+        0.03, 0.01, 0.1, "Thickness of the walls and floor", step=0.005
     )
-    lid_height: float = param(
-        0.12, ge=0.05, le=0.4, description="Lid height at its edges", unit="m", step=0.01
-    )
-    lid_arch: float = param(
-        0.08,
-        ge=0.0,
-        le=0.3,
-        description="Rise of the lid's arch at its middle",
-        unit="m",
-        step=0.01,
-    )
+    lid_height: float = fields.metres(0.12, 0.05, 0.4, "Lid height at its edges")
+    lid_arch: float = fields.metres(0.08, 0.0, 0.3, "Rise of the lid's arch at its middle")
     lid_open_angle: float = param(
         0.0, ge=0.0, le=110.0, description="Lid opening about the rear hinge", unit="°", step=1.0
     )
     num_legs: int = param(
         8, ge=2, le=64, description="Number of legs (even: two rows)", unit="legs", step=2
     )
-    leg_length: float = param(
-        0.25, ge=0.05, le=1.0, description="Leg length, hip to floor", unit="m", step=0.01
-    )
+    leg_length: float = fields.metres(0.25, 0.05, 1.0, "Leg length, hip to floor")
     num_toes: int = fields.num_toes(3)
 
     @model_validator(mode="after")
@@ -68,6 +59,16 @@ class LuggageParams(RecipeParams):
         if self.wall_thickness >= 0.5 * self.height:
             raise ParameterError("wall_thickness", "the floor would be thicker than half the trunk")
         return self
+
+    def estimate_faces(self) -> int:
+        """Upper estimate of the face count: the trunk is laid out (no leg is grown), its
+        pocket adds one ring of the opening, the lid is a `LID_CELLS` box, and each leg
+        adds `LegSpec.faces` for its footprint's ring (at most that many faces across
+        the ankle's front)."""
+        model, opening, feet = trunk(self)
+        leg = leg_spec(self)
+        legs = sum(leg.faces(ring, ring, None) for ring in map(ring_faces, feet))
+        return model.num_faces + ring_faces(opening) + block_faces(*LID_CELLS) + legs
 
 
 def leg_footprint(p: LuggageParams) -> float:
@@ -152,24 +153,7 @@ def _lid(p: LuggageParams) -> Model:
     return lid
 
 
-def estimate_faces(p: LuggageParams) -> int:
-    """Upper estimate of the face count: the trunk is laid out (no leg is grown), its
-    pocket adds one ring of the opening, the lid is a `LID_CELLS` box, and each leg
-    adds `LegSpec.faces` for its footprint's ring (at most that many faces across
-    the ankle's front)."""
-    model, opening, feet = trunk(p)
-    leg = leg_spec(p)
-    legs = sum(leg.faces(ring, ring, None) for ring in map(ring_faces, feet))
-    return model.num_faces + ring_faces(opening) + block_faces(*LID_CELLS) + legs
-
-
-@register(
-    name="luggage",
-    title="The Luggage",
-    version=1,
-    params=LuggageParams,
-    estimate_faces=estimate_faces,
-)
+@register(name="luggage", title="The Luggage", version=1, params=LuggageParams)
 def build_luggage(p: LuggageParams) -> Model:
     """The Luggage: a hollow trunk with an arched lid, walking on many legs (Experiment 4)."""
     model, opening, feet = trunk(p)

@@ -17,17 +17,24 @@ import numpy as np
 Mark = tuple[int, float]  # (segment index, fraction of that segment) from a limb's root
 
 
-def _same_lengths(table: object) -> None:
-    """Every tuple field of a table has one entry per station."""
-    n = len(table.names)  # type: ignore[attr-defined]
-    for f in fields(table):  # type: ignore[arg-type]
-        value = getattr(table, f.name)
-        if isinstance(value, tuple) and len(value) != n:
-            raise ValueError(f"{f.name}: {len(value)} entries for {n} stations")
+@dataclass(frozen=True)
+class Stations:
+    """Base of the outline tables: named stations, and one entry per station in
+    every other tuple field (checked on construction)."""
+
+    names: tuple[str, ...]
+    stations: tuple
+
+    def __post_init__(self) -> None:
+        n = len(self.names)
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, tuple) and len(value) != n:
+                raise ValueError(f"{f.name}: {len(value)} entries for {n} stations")
 
 
 @dataclass(frozen=True)
-class Outline:
+class Outline(Stations):
     """A limb's outline (front and side views) at named stations from its root.
 
     Attributes
@@ -38,14 +45,10 @@ class Outline:
     front, back : (n,) reach in front of / behind the centre line (along z)
     """
 
-    names: tuple[str, ...]
     stations: tuple[Mark, ...]
     sides: tuple[float, ...]
     front: tuple[float, ...]
     back: tuple[float, ...]
-
-    def __post_init__(self) -> None:
-        _same_lengths(self)
 
     def scaled(self, across: float, depth: float) -> tuple[np.ndarray, ...]:
         """``(sides, front, back)`` (n,) in metres: fractions times the references
@@ -58,7 +61,7 @@ class Outline:
 
 
 @dataclass(frozen=True)
-class FootOutline:
+class FootOutline(Stations):
     """The foot from the heel (its axis is +z; the sole stays flat).
 
     Attributes
@@ -69,13 +72,9 @@ class FootOutline:
     top : (n,) height of the upper outline above the sole, fraction of the ankle's height
     """
 
-    names: tuple[str, ...]
     stations: tuple[float, ...]
     sides: tuple[float, ...]
     top: tuple[float, ...]
-
-    def __post_init__(self) -> None:
-        _same_lengths(self)
 
 
 # fmt: off
@@ -138,7 +137,7 @@ class TorsoShape:
 
 
 @dataclass(frozen=True)
-class Profile:
+class Profile(Stations):
     """One outline curve: distances from the centre line at named stations.
 
     Attributes
@@ -148,12 +147,8 @@ class Profile:
     widths : (n,) distances, fractions of the part's half-extent across
     """
 
-    names: tuple[str, ...]
     stations: tuple[float, ...]
     widths: tuple[float, ...]
-
-    def __post_init__(self) -> None:
-        _same_lengths(self)
 
 
 @dataclass(frozen=True)

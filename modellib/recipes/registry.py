@@ -130,14 +130,17 @@ def register(
 ) -> Callable[[Callable[[Any], Model]], Callable[[Any], Model]]:
     """Decorator registering ``build(params) -> Model`` as recipe ``name``.
 
-    The description defaults to the first paragraph of the function's docstring.
+    The description defaults to the first paragraph of the function's docstring,
+    and ``estimate_faces`` to the ``estimate_faces(self) -> int`` method of
+    ``params``, if it has one.
     """
+    estimate = estimate_faces or getattr(params, "estimate_faces", None)
 
     def decorate(fn: Callable[[Any], Model]) -> Callable[[Any], Model]:
         if name in _REGISTRY:
             raise ValueError(f"name: a recipe named {name!r} is already registered")
         doc = description or (inspect.getdoc(fn) or "").split("\n\n")[0].replace("\n", " ")
-        _REGISTRY[name] = Recipe(name, title, doc, version, params, fn, estimate_faces)
+        _REGISTRY[name] = Recipe(name, title, doc, version, params, fn, estimate)
         return fn
 
     return decorate

@@ -12,34 +12,19 @@ from ..model import Model
 from ..selection import Selection
 from . import fields
 from .blocks import grow_legs, ring_faces, slab
-from .registry import RecipeParams, param, register
+from .registry import RecipeParams, register
 
 
 class TableParams(RecipeParams):
     """Parameters of the table."""
 
-    length: float = param(
-        1.60, ge=0.6, le=3.0, description="Table top length (x)", unit="m", step=0.01
-    )
-    width: float = param(
-        0.90, ge=0.5, le=1.5, description="Table top width (z)", unit="m", step=0.01
-    )
-    height: float = param(
-        0.75, ge=0.5, le=1.1, description="Height of the top surface", unit="m", step=0.01
-    )
-    top_thickness: float = param(
-        0.04, ge=0.015, le=0.10, description="Thickness of the top", unit="m", step=0.005
-    )
-    leg_thickness: float = param(
-        0.06, ge=0.02, le=0.15, description="Side of the square legs", unit="m", step=0.005
-    )
-    leg_inset: float = param(
-        0.05,
-        ge=0.0,
-        le=0.45,
-        description="Distance of the legs from the top's edges",
-        unit="m",
-        step=0.005,
+    length: float = fields.metres(1.6, 0.6, 3.0, "Table top length (x)")
+    width: float = fields.metres(0.9, 0.5, 1.5, "Table top width (z)")
+    height: float = fields.metres(0.75, 0.5, 1.1, "Height of the top surface")
+    top_thickness: float = fields.metres(0.04, 0.015, 0.1, "Thickness of the top", step=0.005)
+    leg_thickness: float = fields.metres(0.06, 0.02, 0.15, "Side of the square legs", step=0.005)
+    leg_inset: float = fields.metres(
+        0.05, 0.0, 0.45, "Distance of the legs from the top's edges", step=0.005
     )
     leg_segments: int = fields.leg_segments()
 
@@ -53,6 +38,11 @@ class TableParams(RecipeParams):
             )
         return self
 
+    def estimate_faces(self) -> int:
+        """The face count, from the top alone: each leg ring adds `ring_faces` of its footprint."""
+        model, feet = top_and_feet(self)
+        return model.num_faces + sum(map(ring_faces, feet)) * self.leg_segments
+
 
 def top_and_feet(p: TableParams) -> tuple[Model, list[Selection]]:
     """The table's top and the footprints of its four legs."""
@@ -62,19 +52,7 @@ def top_and_feet(p: TableParams) -> tuple[Model, list[Selection]]:
     return model, feet
 
 
-def estimate_faces(p: TableParams) -> int:
-    """The face count, from the top alone: each leg ring adds `ring_faces` of its footprint."""
-    model, feet = top_and_feet(p)
-    return model.num_faces + sum(map(ring_faces, feet)) * p.leg_segments
-
-
-@register(
-    name="table",
-    title="Table",
-    version=1,
-    params=TableParams,
-    estimate_faces=estimate_faces,
-)
+@register(name="table", title="Table", version=1, params=TableParams)
 def build_table(p: TableParams) -> Model:
     """A table: a slab top on four legs grown by extrusion (paper Experiment 2)."""
     model, feet = top_and_feet(p)
