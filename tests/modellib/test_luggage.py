@@ -104,10 +104,3 @@ def test_hollow_trunk_holds_its_interior_volume():
     lid = p.length * p.depth * p.lid_height
     legs = model.signed_volume() - (trunk - inner) - lid
     assert 0 < legs < 0.1 * trunk  # the rest is the legs
-
-
-def test_odd_leg_counts_are_rejected_by_name():
-    from pydantic import ValidationError
-
-    with pytest.raises(ValidationError, match="num_legs"):
-        recipes.get("luggage").params(num_legs=7)

@@ -15,6 +15,7 @@ from pydantic import ValidationError
 from solids import check_parts, check_solid
 
 from modellib import recipes
+from modellib.errors import ParameterError
 from modellib.recipes import UnknownRecipeError
 
 NAMES = recipes.names()
@@ -126,6 +127,31 @@ def test_invalid_parameters_name_the_field(name):
         for bad in (math.nan, math.inf):
             with pytest.raises(ValidationError, match=first_float):
                 recipe.params({first_float: bad})
+
+
+@pytest.mark.parametrize(
+    ("name", "values", "field"),
+    [
+        ("human", {"heads_tall": 6.0, "leg_ratio": 0.6, "neck_length": 0.7}, "leg_ratio"),
+        ("human", {"foot_length": 0.7, "toe_length": 0.4, "torso_width": 2.5}, "foot_length"),
+        ("egg_human", {"foot_length": 0.1, "toe_length": 0.1}, "foot_length"),
+        ("table", {"length": 0.6, "leg_inset": 0.3}, "leg_inset"),
+        ("chair", {"seat_width": 0.35, "leg_thickness": 0.1, "leg_inset": 0.1}, "leg_inset"),
+        ("luggage", {"num_legs": 7}, "num_legs"),
+        ("luggage", {"length": 0.4, "wall_thickness": 0.1}, "wall_thickness"),
+    ],
+)
+def test_cross_field_checks_name_the_field_they_blame(name, values, field):
+    with pytest.raises(ValidationError) as err:
+        recipes.get(name).params(values)
+    [error] = err.value.errors()
+    cause = error["ctx"]["error"]  # what the service turns into the 422's loc
+    assert isinstance(cause, ParameterError) and cause.param == field
+    assert str(cause).startswith(f"{field}: ")
+
+
+def test_registry_lists_the_recipes_in_import_order():
+    assert recipes.names() == ["table", "chair", "egg_human", "human", "luggage"]
 
 
 def test_unknown_recipe_is_a_key_error():
