@@ -129,7 +129,7 @@ def write_stage(
     stage.SetDefaultPrim(root)
     Usd.ModelAPI(root).SetKind(Kind.Tokens.component)
 
-    with_mesh = [p for p in range(parts.num_parts) if meshes.triangle_offsets[p + 1] > 0]
+    with_mesh = [int(p) for p in np.flatnonzero(np.diff(meshes.triangle_offsets))]
     scope = paths[0].AppendChild(MATERIALS_NAME)
     if with_mesh:
         UsdGeom.Scope.Define(stage, scope)

@@ -18,6 +18,7 @@ EXPECTED = {
     "obj": ("model/obj", ".obj"),
     "stl": ("model/stl", ".stl"),
     "ply": ("application/ply", ".ply"),
+    "usdz": ("model/vnd.usdz+zip", ".usdz"),
 }
 
 
