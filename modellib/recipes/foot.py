@@ -136,7 +136,8 @@ def foot_model(
     toe_end = foot.select(z=TOE_END, facing=facing)  # labels follow its refinement
     for level in range(max_refinements + 1):
         region = foot.select(y=TOE_HEIGHT, z=TOE_END, facing=facing)
-        if region.num_faces:
+        # the toes are disjoint parts of the region: fewer faces than n t leave one short
+        if region.num_faces >= num_toes * threshold:
             toes = [region.select(x=tuple(slab)) for slab in slabs]
             if min(toe.num_faces for toe in toes) >= threshold:
                 break
