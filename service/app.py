@@ -30,6 +30,7 @@ EXPOSED_HEADERS = [
     "Server-Timing",
     "X-Cache",
     "X-Face-Count",
+    "X-Triangle-Count",
     "X-Vertex-Count",
     "Retry-After",
 ]

@@ -32,10 +32,15 @@ _INDEX_ENTRIES = 16_384  # key -> parameters, to rebuild an evicted content addr
 
 @dataclass(frozen=True, slots=True)
 class Built:
-    """What a worker returns: the encoded bytes and what it took to make them."""
+    """What a worker returns: the encoded bytes and what it took to make them.
+
+    ``faces`` counts the model's polygons, ``triangles`` those of its fan
+    triangulation (a polygon of n corners is n - 2 of them).
+    """
 
     body: bytes
     faces: int
+    triangles: int
     vertices: int
     build_ms: float
     encode_ms: float
@@ -62,8 +67,14 @@ def build_model(name: str, params: RecipeParams, fmt: str, key: str, face_budget
     }
     body = export.export(model, fmt, metadata=metadata)
     encoded = time.perf_counter()
+    triangles = len(model.corners) - 2 * model.num_faces
     return Built(
-        body, model.num_faces, model.num_vertices, (built - start) * 1e3, (encoded - built) * 1e3
+        body,
+        model.num_faces,
+        triangles,
+        model.num_vertices,
+        (built - start) * 1e3,
+        (encoded - built) * 1e3,
     )
 
 

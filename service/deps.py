@@ -3,20 +3,27 @@
 The build and model routes are on the cache-hit path, so they use no ``Depends``:
 each sub-dependency costs FastAPI a recursive solve per request (measured in
 ``bench/REPORT.md``). The service comes from the app state and the format is a
-plain query parameter, resolved here.
+plain query parameter, typed by `ModelFormat`: one enum, made from
+`modellib.export.FORMATS`, that every build route shares (one schema in the
+OpenAPI document, one type in a generated client). A value outside it is a 422
+whose ``loc`` is ``["query", "format"]``.
 """
 
+from enum import StrEnum
 from typing import Annotated
 
-from fastapi import HTTPException, Query, Request
+from fastapi import Query, Request
 
 from modellib.export import FORMATS, Format
 
 from .responses import ModelService
 
-FormatQuery = Annotated[
-    str, Query(description="encoding of the model", json_schema_extra={"enum": list(FORMATS)})
-]
+ModelFormat = StrEnum("ModelFormat", {name: name for name in FORMATS})
+ModelFormat.__doc__ = "The encoding of a model: " + ", ".join(
+    f"{name} ({fmt.media_type})" for name, fmt in FORMATS.items()
+)
+
+FormatQuery = Annotated[ModelFormat, Query(description="encoding of the model")]
 
 
 def service(request: Request) -> ModelService:
@@ -24,11 +31,6 @@ def service(request: Request) -> ModelService:
     return request.app.state.service
 
 
-def resolve_format(name: str) -> Format:
-    """The `Format` named by ``?format=``; 406 for an unknown one."""
-    found = FORMATS.get(name)
-    if found is None:
-        raise HTTPException(
-            406, f"format: unknown format {name!r}; choose one of {', '.join(FORMATS)}"
-        )
-    return found
+def resolve_format(name: ModelFormat) -> Format:
+    """The `Format` that ``?format=`` names."""
+    return FORMATS[name.value]

@@ -69,7 +69,6 @@ class Error(BaseModel):
 ERRORS: dict[int, dict[str, Any]] = {
     400: {"model": Error, "description": "The body cannot be decoded (not UTF-8 text)."},
     404: {"model": Error, "description": "Unknown recipe or model key."},
-    406: {"model": Error, "description": "Unknown ?format=."},
     413: {"model": Error, "description": "Request body over the size limit."},
     415: {"model": Error, "description": "Request body is not JSON."},
     503: {

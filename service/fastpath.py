@@ -3,7 +3,7 @@
 Routing, dependency solving and request objects cost more than the bytes of a
 cached model (the figures are in ``bench/REPORT.md``), so hits skip them.
 `CacheHitMiddleware` only parses: it recognises the two hit-path requests, the
-content-addressed ``GET /api/models/<key>.<ext>`` and the viewer's ``POST
+content-addressed ``GET`` (and ``HEAD``) ``/api/models/<key>.<ext>`` and the viewer's ``POST
 /api/recipes/<name>/model`` with a ``Content-Length`` body, finds their key and
 format, and lets `ModelService.hit` answer, the same function the routes'
 `ModelService.respond` answers hits with. A body's key is memoised on its raw
@@ -22,7 +22,14 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 from modellib.export import FORMATS
 from modellib.recipes import Recipe, canonical_params, model_key
 
-from .responses import BY_EXTENSION, CACHE_IMMUTABLE, CACHE_REVALIDATE, BytesResponse, ModelService
+from .responses import (
+    BY_EXTENSION,
+    CACHE_IMMUTABLE,
+    CACHE_REVALIDATE,
+    BytesResponse,
+    ModelService,
+    without_body,
+)
 
 _MODELS = "/api/models/"
 _RECIPES = "/api/recipes/"
@@ -56,8 +63,10 @@ class CacheHitMiddleware:
         if scope["type"] == "http":
             path, method = scope["path"], scope["method"]
             response = None
-            if method == "GET" and path.startswith(_MODELS):
+            if method in ("GET", "HEAD") and path.startswith(_MODELS):
                 response = self._stored(scope, path[len(_MODELS) :])
+                if response is not None and method == "HEAD":
+                    response = without_body(response)
             elif method == "POST" and path.startswith(_RECIPES) and path.endswith(_BUILD):
                 recipe = self.recipes.get(path[len(_RECIPES) : -len(_BUILD)])
                 if recipe is not None and _header(scope, b"content-length") is not None:

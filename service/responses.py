@@ -2,9 +2,11 @@
 
 `ModelService` is the service object the routes and the cache-hit middleware
 call. It names a result by `model_key` (a hash of recipe name, recipe version,
-library version and the canonical parameters); `ModelService.hit` is the hit
-path, synchronous and allocation-light: a 304 when ``If-None-Match`` names the
-result, else the cached `Entry`, a response over precomputed headers.
+library version and the canonical parameters) and one representation of it by
+`representation` (the key and the format: the file name of its content address,
+also its ETag); `ModelService.hit` is the hit path, synchronous and
+allocation-light: a 304 when ``If-None-Match`` names the representation, else
+the cached `Entry`, a response over precomputed headers (`without_body` for HEAD).
 `ModelService.respond` answers the hit, or waits for the `Builder` under the
 request timeout and caches the `Entry` per (key, format), one build per key at a
 time. `MODEL_RESPONSES` documents these answers in OpenAPI.
@@ -37,17 +39,28 @@ def extension(fmt: export.Format) -> str:
 BY_EXTENSION = {extension(fmt): fmt for fmt in export.FORMATS.values()}
 
 
-def location(key: str, fmt: export.Format) -> bytes:
-    """The content address of a result: ``/api/models/<key>.<ext>``."""
-    return f"/api/models/{key}.{extension(fmt)}".encode()
+def representation(key: str, fmt: export.Format) -> str:
+    """The name of one representation of a result: ``<key>.<ext>``.
 
-
-def etag(key: str) -> bytes:
-    """The strong ETag of a result: its key, quoted.
-
-    Each format of a key has its own URL, so one tag per key is unambiguous.
+    Everything that changes the bytes beside the parameters (today the format;
+    later any output option, such as a rig) is part of this name, so the
+    content address and the ETag, both made from it, differ with the bytes.
     """
-    return f'"{key}"'.encode()
+    return f"{key}.{extension(fmt)}"
+
+
+def location(key: str, fmt: export.Format) -> bytes:
+    """The content address of a representation: ``/api/models/<key>.<ext>``."""
+    return f"/api/models/{representation(key, fmt)}".encode()
+
+
+def etag(key: str, fmt: export.Format) -> bytes:
+    """The strong ETag of a representation: its name, quoted (``"<key>.<ext>"``).
+
+    The GLB's tag does not match the OBJ of the same key, so a cache that
+    revalidates one format never gets a 304 for another.
+    """
+    return f'"{representation(key, fmt)}"'.encode()
 
 
 class BytesResponse(Response):
@@ -60,12 +73,18 @@ class BytesResponse(Response):
         self.raw_headers = raw_headers
 
 
+def without_body(response: BytesResponse) -> BytesResponse:
+    """The answer to HEAD: ``response``'s status and headers (Content-Length too), no body."""
+    return BytesResponse(b"", response.raw_headers, response.status_code)
+
+
 @dataclass(frozen=True, slots=True)
 class Entry:
     """One cached result: the bytes of one model in one format, with their headers.
 
     ``headers`` are the raw content type and length, ETag, Content-Location and
-    face and vertex counts; ``timing`` is the Server-Timing of the build.
+    face (polygon), triangle and vertex counts; ``timing`` is the Server-Timing
+    of the build.
     """
 
     body: bytes
@@ -77,9 +96,10 @@ class Entry:
         headers = [
             (b"content-type", fmt.media_type.encode()),
             (b"content-length", str(len(built.body)).encode()),
-            (b"etag", etag(key)),
+            (b"etag", etag(key, fmt)),
             (b"content-location", location(key, fmt)),
             (b"x-face-count", str(built.faces).encode()),
+            (b"x-triangle-count", str(built.triangles).encode()),
             (b"x-vertex-count", str(built.vertices).encode()),
         ]
         timing = f"build;dur={built.build_ms:.1f}, encode;dur={built.encode_ms:.1f}".encode()
@@ -99,10 +119,10 @@ class Entry:
 def not_modified(
     key: str, fmt: export.Format, if_none_match: str | None, cache_control: bytes
 ) -> BytesResponse | None:
-    """A 304 when ``If-None-Match`` names this result (or is ``*``), else None."""
+    """A 304 when ``If-None-Match`` names this representation (or is ``*``), else None."""
     if not if_none_match:
         return None
-    tag = etag(key).decode()
+    tag = etag(key, fmt).decode()
     for candidate in if_none_match.split(","):
         candidate = candidate.strip().removeprefix("W/")
         if candidate in ("*", tag):
@@ -196,8 +216,17 @@ def _header(kind: str, description: str, **schema: Any) -> dict[str, Any]:
     return {"description": description, "schema": {"type": kind, **schema}}
 
 
+_BINARY = {"schema": {"type": "string", "format": "binary"}}
+#: Every media type of a model response, each bytes: GLB (the default) first, then
+#: ``application/octet-stream`` for generators that know no model types (they take the
+#: first type they recognise, and would read ``model/gltf+json`` as JSON), then the rest.
+BINARY_CONTENT: dict[str, dict[str, Any]] = {
+    export.FORMATS["glb"].media_type: _BINARY,
+    "application/octet-stream": _BINARY,
+    **{fmt.media_type: _BINARY for fmt in export.FORMATS.values()},
+}
 _ADDRESS_HEADERS = {
-    "ETag": _header("string", "the result's key, quoted (strong)"),
+    "ETag": _header("string", "the representation, <key>.<ext>, quoted (strong)"),
     "Content-Location": _header("string", "the content address, /api/models/<key>.<ext>"),
     "Cache-Control": _header("string", "immutable for the content address, else no-cache"),
 }
@@ -211,14 +240,16 @@ MODEL_RESPONSES: dict[int | str, dict[str, Any]] = {
                 "hit, or miss when this request waited for the build",
                 enum=["hit", "miss"],
             ),
-            "X-Face-Count": _header("integer", "polygon faces of the model"),
+            "X-Face-Count": _header(
+                "integer", "faces of the model as built: polygons (quads mostly), not triangles"
+            ),
+            "X-Triangle-Count": _header(
+                "integer", "triangles of the fan-triangulated model (what GLB, STL and USDZ hold)"
+            ),
             "X-Vertex-Count": _header("integer", "vertices of the model"),
             "Server-Timing": _header("string", "build and encode milliseconds on a miss"),
         },
-        "content": {
-            fmt.media_type: {"schema": {"type": "string", "format": "binary"}}
-            for fmt in export.FORMATS.values()
-        },
+        "content": BINARY_CONTENT,
     },
     304: {
         "description": "Not modified: If-None-Match names this result.",

@@ -14,7 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field, create_model
 
 from modellib.recipes import Recipe, RecipeParams, UnknownRecipeError, canonical_params
 
-from ..deps import FormatQuery, resolve_format, service
+from ..deps import FormatQuery, ModelFormat, resolve_format, service
 from ..errors import ERRORS, Error
 from ..responses import MODEL_RESPONSES
 
@@ -59,7 +59,7 @@ def _build_endpoint(recipe: Recipe):
     async def build(
         request: Request,
         params: Annotated[Params, Body(description=f"{recipe.title} parameters")] = None,
-        format: FormatQuery = "glb",
+        format: FormatQuery = ModelFormat.glb,
     ) -> Response:
         fmt = resolve_format(format)
         canonical = canonical_params(params if params is not None else recipe.Params())
@@ -70,7 +70,7 @@ def _build_endpoint(recipe: Recipe):
     build.__doc__ = (
         f"Build the {recipe.title} model (recipe version {recipe.version}). Missing "
         "parameters take their defaults. The response names its content address in "
-        "Content-Location and its key in the ETag."
+        "Content-Location and the representation (key and format) in the ETag."
     )
     return build
 
@@ -110,7 +110,7 @@ def recipe_router(recipes: Sequence[Recipe]) -> APIRouter:
             response_class=Response,
             responses={
                 **MODEL_RESPONSES,
-                **{status: ERRORS[status] for status in (400, 404, 406, 413, 415, 503)},
+                **{status: ERRORS[status] for status in (400, 404, 413, 415, 503)},
             },
         )
 

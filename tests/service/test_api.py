@@ -12,6 +12,7 @@ import struct
 import httpx
 import pytest
 import trimesh
+from pxr import Usd, UsdGeom
 
 from modellib import recipes
 from modellib.export import FORMATS
@@ -103,19 +104,21 @@ async def test_default_build_is_a_glb_trimesh_loads_registry(client: httpx.Async
     assert response.status_code == 200, response.text
     assert response.headers["content-type"] == "model/gltf-binary"
     key = model_key(recipe, canonical_params(recipe.Params()))
-    assert response.headers["etag"] == f'"{key}"'
+    assert response.headers["etag"] == f'"{key}.glb"'
     assert response.headers["content-location"] == f"/api/models/{key}.glb"
     assert response.headers["x-cache"] == "miss"
     assert response.headers["server-timing"].startswith("build;dur=")
     model = recipe.build()
     assert int(response.headers["x-face-count"]) == model.num_faces
     assert int(response.headers["x-vertex-count"]) == model.num_vertices
+    triangles = len(model.triangles()[0])
+    assert int(response.headers["x-triangle-count"]) == triangles
     extras = glb_json(response.content)["asset"]["extras"]
     assert extras["recipe"] == name and extras["key"] == key
     assert extras["recipe_version"] == recipe.version
     assert extras["params"] == recipe.Params().model_dump(mode="json")
     scene = trimesh.load(io.BytesIO(response.content), file_type="glb")
-    assert sum(len(g.faces) for g in scene.geometry.values()) == len(model.triangles()[0])
+    assert sum(len(g.faces) for g in scene.geometry.values()) == triangles
 
 
 @pytest.mark.parametrize("name", REGISTRY)
@@ -161,16 +164,39 @@ async def test_equal_values_in_other_spellings_share_a_key(client: httpx.AsyncCl
     assert len(tags) == 1
 
 
+def usdz_triangles(data: bytes, folder) -> int:
+    """Triangles of every Mesh prim of a USDZ package, read by USD itself."""
+    path = folder / "model.usdz"
+    path.write_bytes(data)
+    stage = Usd.Stage.Open(str(path))
+    counts = [
+        count
+        for prim in stage.Traverse()
+        if prim.IsA(UsdGeom.Mesh)
+        for count in UsdGeom.Mesh(prim).GetFaceVertexCountsAttr().Get()
+    ]
+    assert set(counts) == {3}, "USDZ meshes hold triangles"
+    return len(counts)
+
+
 @pytest.mark.parametrize("name", sorted(FORMATS))
-async def test_each_format_has_its_media_type_and_geometry(client: httpx.AsyncClient, name: str):
+async def test_each_format_has_its_media_type_and_geometry(
+    client: httpx.AsyncClient, name: str, tmp_path
+):
     fmt = FORMATS[name]
     response = await client.post("/api/recipes/crate/model", params={"format": name}, json={})
     assert response.status_code == 200
     assert response.headers["content-type"].split(";")[0] == fmt.media_type
     ext = fmt.extension.lstrip(".")
     assert response.headers["content-location"].endswith(f".{ext}")
-    loaded = trimesh.load(io.BytesIO(response.content), file_type=ext, force="mesh")
-    assert len(loaded.faces) == 2 * 6 * 2**2  # the 2-cell crate's quads, triangulated
+    assert response.headers["etag"].endswith(f'.{ext}"')
+    triangles = 2 * 6 * 2**2  # the 2-cell crate's quads, triangulated
+    assert int(response.headers["x-triangle-count"]) == triangles
+    if name == "usdz":  # trimesh reads no USD: ask USD
+        assert usdz_triangles(response.content, tmp_path) == triangles
+    else:
+        loaded = trimesh.load(io.BytesIO(response.content), file_type=ext, force="mesh")
+        assert len(loaded.faces) == triangles
 
 
 async def test_content_address_is_immutable(client: httpx.AsyncClient):
@@ -185,6 +211,68 @@ async def test_content_address_is_immutable(client: httpx.AsyncClient):
     as_obj = await client.get(location.replace(".glb", ".obj"))
     assert as_obj.status_code == 200 and as_obj.headers["content-type"] == "model/obj"
     assert as_obj.headers["x-cache"] == "miss"
+
+
+async def test_each_format_has_its_own_etag(client: httpx.AsyncClient):
+    glb = await client.post("/api/recipes/crate/model", json={"cells": 3})
+    key = glb.headers["content-location"].removeprefix("/api/models/").removesuffix(".glb")
+    assert glb.headers["etag"] == f'"{key}.glb"'
+    tag = {"If-None-Match": glb.headers["etag"]}
+    as_obj = await client.post(
+        "/api/recipes/crate/model?format=obj", json={"cells": 3}, headers=tag
+    )
+    assert as_obj.status_code == 200 and as_obj.headers["content-type"] == "model/obj"
+    assert as_obj.headers["etag"] == f'"{key}.obj"'
+    stored_obj = await client.get(f"/api/models/{key}.obj", headers=tag)
+    assert stored_obj.status_code == 200 and stored_obj.content == as_obj.content
+    for url in (f"/api/models/{key}.obj", "/api/recipes/crate/model?format=obj"):
+        again = await client.request(
+            "GET" if "models" in url else "POST",
+            url,
+            json=None if "models" in url else {"cells": 3},
+            headers={"If-None-Match": as_obj.headers["etag"]},
+        )
+        assert again.status_code == 304 and again.headers["etag"] == as_obj.headers["etag"]
+
+
+async def test_head_on_a_model_url_has_the_get_headers_and_no_body(make_client):
+    async with make_client(cache_bytes=100) as (_, uncached):  # HEAD by the route: a rebuild
+        posted = await uncached.post("/api/recipes/crate/model", json={"cells": 2})
+        head = await uncached.head(posted.headers["content-location"])
+        assert head.status_code == 200 and head.content == b""
+        assert head.headers["content-length"] == str(len(posted.content))
+    async with make_client() as (_, client):  # HEAD by the fast path: a hit
+        posted = await client.post("/api/recipes/crate/model", json={"cells": 2})
+        location = posted.headers["content-location"]
+        got, head = await client.get(location), await client.head(location)
+        assert head.status_code == 200 and head.content == b""
+        assert dict(head.headers) == dict(got.headers)
+        assert head.headers["content-length"] == str(len(got.content))
+        for name in ("etag", "x-face-count", "x-triangle-count", "x-vertex-count"):
+            assert head.headers[name] == posted.headers[name]
+        tag = {"If-None-Match": posted.headers["etag"]}
+        assert (await client.head(location, headers=tag)).status_code == 304
+        assert (await client.head(f"/api/models/{'0' * 32}.glb")).status_code == 404
+
+
+async def test_model_source_names_the_recipe_version_and_canonical_params(
+    client: httpx.AsyncClient,
+):
+    posted = await client.post("/api/recipes/crate/model", json={"size": 2, "cells": 3})
+    key = posted.headers["content-location"].removeprefix("/api/models/").removesuffix(".glb")
+    source = await client.get(f"/api/models/{key}.json")
+    assert source.status_code == 200
+    crate = recipes.get("crate")
+    assert source.json() == {
+        "key": key,
+        "recipe": "crate",
+        "version": crate.version,
+        "params": canonical_params(crate.params({"size": 2, "cells": 3})),
+    }
+    again = await client.post("/api/recipes/crate/model", json=source.json()["params"])
+    assert again.headers["etag"] == posted.headers["etag"]
+    missing = await client.get(f"/api/models/{'0' * 32}.json")
+    assert missing.status_code == 404 and missing.json()["detail"].startswith("key: no model")
 
 
 async def test_content_address_is_rebuilt_when_not_cached(make_client):
@@ -277,10 +365,12 @@ async def test_non_json_body_is_415(client: httpx.AsyncClient):
     assert merged.status_code == 200
 
 
-async def test_unknown_format_is_406(client: httpx.AsyncClient):
+async def test_unknown_format_is_422_naming_the_query_parameter(client: httpx.AsyncClient):
     response = await client.post("/api/recipes/crate/model", params={"format": "fbx"}, json={})
-    assert response.status_code == 406
-    assert response.json()["detail"].startswith("format: unknown format 'fbx'")
+    assert response.status_code == 422
+    (error,) = response.json()["detail"]
+    assert (error["loc"], error["type"]) == (["query", "format"], "enum")
+    assert "'glb'" in error["msg"] and "'usdz'" in error["msg"]
 
 
 async def test_body_over_the_limit_is_413(client: httpx.AsyncClient, settings):
@@ -358,11 +448,23 @@ async def test_openapi_lists_a_typed_body_per_recipe(client: httpx.AsyncClient):
         expected = recipes.get(name).Params.model_json_schema()["properties"]
         assert schemas[title]["properties"] == expected
         assert schemas[title]["additionalProperties"] is False
-        assert set(operation["responses"]["200"]["content"]) == {
-            fmt.media_type for fmt in FORMATS.values()
-        }
+        assert_binary_content(operation["responses"]["200"]["content"])
         (fmt_param,) = [p for p in operation["parameters"] if p["name"] == "format"]
-        assert fmt_param["schema"]["enum"] == list(FORMATS)
+        assert fmt_param["schema"]["$ref"] == "#/components/schemas/ModelFormat"
+    assert schemas["ModelFormat"]["enum"] == list(FORMATS)
+    assert_binary_content(
+        document["paths"]["/api/models/{key}.{ext}"]["get"]["responses"]["200"]["content"]
+    )
+
+
+def assert_binary_content(content: dict) -> None:
+    """Every model media type, each bytes; GLB first, then octet-stream before any ``+json``
+    type (a generator takes the first type it knows, and would read ``+json`` as JSON)."""
+    types = list(content)
+    assert set(types) == {fmt.media_type for fmt in FORMATS.values()} | {"application/octet-stream"}
+    assert types[:2] == ["model/gltf-binary", "application/octet-stream"]
+    for media in content.values():
+        assert media["schema"] == {"type": "string", "format": "binary"}
 
 
 async def test_face_budget_names_each_parameter_to_lower(make_client):

@@ -79,7 +79,14 @@ async def test_cors_exposes_the_model_headers():
     exposed = {
         h.strip().lower() for h in response.headers["access-control-expose-headers"].split(",")
     }
-    assert {"etag", "content-location", "x-cache", "x-face-count", "server-timing"} <= exposed
+    assert {
+        "etag",
+        "content-location",
+        "x-cache",
+        "x-face-count",
+        "x-triangle-count",
+        "server-timing",
+    } <= exposed
 
 
 def test_dockerfile_runs_the_readme_commands_as_a_non_root_user():

@@ -67,8 +67,8 @@ async def test_if_none_match_on_the_fast_path_is_the_routes_304(client: httpx.As
         (b"[" * 100_000 + b"]" * 100_000, {}, 413),  # over the test limit, before parsing
         (b"[" * 2000 + b"]" * 2000, {}, 400),  # too deep for the JSON parser
         (b'{"size": "\xc3\x28"}', {}, 400),  # not UTF-8
-        (b"{}", {"format": "fbx"}, 406),
-        (b"{}", {"format": ""}, 406),
+        (b"{}", {"format": "fbx"}, 422),
+        (b"{}", {"format": ""}, 422),
     ],
     ids=["range", "nan", "truncated", "huge", "deep", "not-utf8", "format", "blank-format"],
 )
