@@ -23,10 +23,8 @@ class ChairParams(RecipeParams):
     seat_width: float = fields.metres(0.45, 0.35, 0.7, "Seat width (x)")
     seat_depth: float = fields.metres(0.45, 0.35, 0.6, "Seat depth (z)")
     seat_thickness: float = fields.metres(0.04, 0.015, 0.1, "Seat thickness", step=0.005)
-    leg_thickness: float = fields.metres(0.04, 0.02, 0.1, "Side of the square legs", step=0.005)
-    leg_inset: float = fields.metres(
-        0.0, 0.0, 0.1, "Distance of the legs from the seat's edges", step=0.005
-    )
+    leg_thickness: float = fields.leg_thickness(0.04, 0.1)
+    leg_inset: float = fields.leg_inset(0.0, 0.1, slab="seat")
     back_height: float = fields.metres(
         0.4, 0.0, 0.9, "Back height above the seat (below 0.1 mm: a stool)"
     )
@@ -43,11 +41,9 @@ class ChairParams(RecipeParams):
 
     @model_validator(mode="after")
     def _parts_fit(self) -> ChairParams:
-        if 2 * (self.leg_inset + self.leg_thickness) >= min(self.seat_width, self.seat_depth):
-            raise ParameterError(
-                "leg_inset",
-                "2 × (leg_inset + leg_thickness) must be less than the seat's smaller side",
-            )
+        fields.check_legs_fit(
+            self.leg_inset, self.leg_thickness, self.seat_width, self.seat_depth, "seat"
+        )
         if self.back_thickness >= self.seat_depth / 2:
             raise ParameterError("back_thickness", "must be less than half the seat depth")
         return self

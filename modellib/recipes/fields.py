@@ -55,6 +55,26 @@ def leg_segments() -> Any:
     )
 
 
+def leg_thickness(default: float, most: float) -> Any:
+    """Side of a furniture leg's square section."""
+    return metres(default, 0.02, most, "Side of the square legs", step=0.005)
+
+
+def leg_inset(default: float, most: float, slab: str) -> Any:
+    """Distance of a furniture leg from the edges of its ``slab`` ("top", "seat")."""
+    return metres(default, 0.0, most, f"Distance of the legs from the {slab}'s edges", step=0.005)
+
+
+def check_legs_fit(inset: float, thickness: float, length: float, width: float, slab: str) -> None:
+    """Raise `ParameterError` on ``leg_inset`` unless two legs fit across the ``slab``."""
+    if 2 * (inset + thickness) >= min(length, width):
+        raise ParameterError(
+            "leg_inset",
+            f"2 × (leg_inset + leg_thickness) must be less than the {slab}'s "
+            f"smaller side ({min(length, width)} m)",
+        )
+
+
 def check_foot_reach(
     foot_length: float, toe_length: float, ankle: float, minimum: float, unit: str
 ) -> None:

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 from pydantic import model_validator
 
-from ..errors import ParameterError
 from ..model import Model
 from ..selection import Selection
 from . import fields
@@ -22,20 +21,13 @@ class TableParams(RecipeParams):
     width: float = fields.metres(0.9, 0.5, 1.5, "Table top width (z)")
     height: float = fields.metres(0.75, 0.5, 1.1, "Height of the top surface")
     top_thickness: float = fields.metres(0.04, 0.015, 0.1, "Thickness of the top", step=0.005)
-    leg_thickness: float = fields.metres(0.06, 0.02, 0.15, "Side of the square legs", step=0.005)
-    leg_inset: float = fields.metres(
-        0.05, 0.0, 0.45, "Distance of the legs from the top's edges", step=0.005
-    )
+    leg_thickness: float = fields.leg_thickness(0.06, 0.15)
+    leg_inset: float = fields.leg_inset(0.05, 0.45, slab="top")
     leg_segments: int = fields.leg_segments()
 
     @model_validator(mode="after")
     def _legs_fit(self) -> TableParams:
-        if 2 * (self.leg_inset + self.leg_thickness) >= min(self.length, self.width):
-            raise ParameterError(
-                "leg_inset",
-                "2 × (leg_inset + leg_thickness) must be less than the top's "
-                f"smaller side ({min(self.length, self.width)} m)",
-            )
+        fields.check_legs_fit(self.leg_inset, self.leg_thickness, self.length, self.width, "top")
         return self
 
     def estimate_faces(self) -> int:
