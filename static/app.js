@@ -5,7 +5,8 @@
 // browser tests set it) keeps the canvas readable after a frame, for screenshots.
 
 import {
-	HttpError, Reconnect, ServerBusy, ServerLost, fetchModel, fieldErrors, getRecipe, getRecipes, modelStats, modelUrl, postModel,
+	HttpError, Reconnect, ServerBusy, ServerLost, fetchModel, fieldErrors, getModelSource, getRecipe, getRecipes, modelStats, modelUrl,
+	postModel,
 } from './client.js';
 import { ParamPanel, parseFieldValue, schemaFields } from './gui.js';
 import { PartTree, partName } from './parts.js';
@@ -13,7 +14,7 @@ import { RequestQueue } from './queue.js';
 import { Viewer, disposeObject } from './viewer.js';
 
 const DEBOUNCE_MS = 150;
-const DOWNLOAD_FORMATS = [ 'glb', 'obj', 'stl' ];
+const DOWNLOAD_FORMATS = [ 'glb', 'obj', 'stl', 'usdz' ];
 const PRESERVE_DRAWING_BUFFER = location.hash === '#preserve-drawing-buffer';
 
 const $ = ( selector ) => document.querySelector( selector );
@@ -121,7 +122,8 @@ function hideBanner( kind ) {
 }
 
 // ---------------------------------------------------------------------------------
-// URL state: ?recipe=<name>&<param>=<value>...
+// URL state: ?recipe=<name>&<param>=<value>..., or ?key=<content key> (a model's
+// Content-Location stem), which opens that recipe with the key's parameters.
 
 function writeUrl() {
 
@@ -131,10 +133,9 @@ function writeUrl() {
 
 }
 
-/** Parameters named in the URL that parse for their field; the rest keep defaults. */
-function paramsFromUrl( defaults ) {
+/** Parameters named in `query` that parse for their field; the rest keep defaults. */
+function paramsFromQuery( defaults, query ) {
 
-	const query = new URLSearchParams( location.search );
 	const params = { ...defaults };
 	const unreadable = [];
 	for ( const field of state.fields ) {
@@ -173,14 +174,51 @@ async function start() {
 		return option;
 
 	} ) );
-	const wanted = new URLSearchParams( location.search ).get( 'recipe' );
+	let query = new URLSearchParams( location.search );
+	const notes = [];
+	if ( query.has( 'key' ) ) {
+
+		const linked = await linkedSource( query.get( 'key' ), notes );
+		if ( linked === undefined ) return;
+		if ( linked ) query = linked;
+
+	}
+	const wanted = query.get( 'recipe' );
 	const known = state.recipes.some( ( recipe ) => recipe.name === wanted );
-	const notes = wanted && ! known ? [ `The link names an unknown recipe "${wanted}".` ] : [];
-	await loadRecipe( known ? wanted : state.recipes[ 0 ]?.name, { fromUrl: known, notes } );
+	if ( wanted && ! known ) notes.push( `The link names an unknown recipe "${wanted}".` );
+	await loadRecipe( known ? wanted : state.recipes[ 0 ]?.name, { query: known ? query : null, notes } );
 
 }
 
-async function loadRecipe( name, { fromUrl = false, notes = [] } = {} ) {
+/**
+ * The recipe and parameters behind a linked content key, as a query (?recipe=...&...);
+ * null, with a note, for a key the server does not know; undefined when it failed.
+ */
+async function linkedSource( key, notes ) {
+
+	try {
+
+		const source = await getModelSource( key );
+		const values = Object.entries( source.params ).map( ( [ name, value ] ) => [ name, String( value ) ] );
+		return new URLSearchParams( [ [ 'recipe', source.recipe ], ...values ] );
+
+	} catch ( error ) {
+
+		if ( error instanceof HttpError && error.status === 404 ) {
+
+			notes.push( `The server does not know the linked model ${key} (it may have restarted).` );
+			return null;
+
+		}
+		setStatus( failed( error, 'start', start ) );
+		return undefined;
+
+	}
+
+}
+
+/** Open recipe `name`, its controls at the values in `query` (a link's), else the defaults. */
+async function loadRecipe( name, { query = null, notes = [] } = {} ) {
 
 	if ( ! name ) return;
 	setStatus( 'loading' );
@@ -191,7 +229,7 @@ async function loadRecipe( name, { fromUrl = false, notes = [] } = {} ) {
 
 	} catch ( error ) {
 
-		setStatus( failed( error, 'recipe', () => loadRecipe( name, { fromUrl, notes } ) ) );
+		setStatus( failed( error, 'recipe', () => loadRecipe( name, { query, notes } ) ) );
 		return;
 
 	}
@@ -204,7 +242,7 @@ async function loadRecipe( name, { fromUrl = false, notes = [] } = {} ) {
 	$( '#recipe-description' ).textContent = recipe.description ?? '';
 	state.fields = schemaFields( recipe.schema );
 	const defaults = Object.fromEntries( state.fields.map( ( field ) => [ field.name, field.default ] ) );
-	const { params, unreadable } = fromUrl ? paramsFromUrl( defaults ) : { params: defaults, unreadable: [] };
+	const { params, unreadable } = query ? paramsFromQuery( defaults, query ) : { params: defaults, unreadable: [] };
 	state.params = params;
 	state.linkNotes = unreadable.length ? [ ...notes, `Ignored unreadable values in the link: ${unreadable.join( ', ' )}` ] : notes;
 	panel.build( recipe.title ?? recipe.name, state.fields, params );

@@ -86,6 +86,13 @@ export async function getRecipe( name ) {
 
 }
 
+/** GET /api/models/<key>.json: what a content key stands for, {key, recipe, version, params}. */
+export async function getModelSource( key ) {
+
+	return ( await request( api( `models/${encodeURIComponent( key )}.json` ) ) ).json();
+
+}
+
 /** The content address of a result: /api/models/<key>.<format>. */
 export const modelUrl = ( key, format ) => api( `models/${key}.${format}` );
 
@@ -132,11 +139,12 @@ export function parseServerTiming( header ) {
 
 }
 
-/** The content key of a response: ETag without quotes, else the Content-Location stem. */
+/**
+ * The content key of a response: the stem of its Content-Location, /api/models/<key>.<ext>
+ * (the ETag names the representation, "<key>.<ext>", so it differs per format).
+ */
 export function contentKey( headers ) {
 
-	const etag = headers.get( 'ETag' )?.replace( /^W\//, '' ).replace( /"/g, '' );
-	if ( etag ) return etag;
 	const location = headers.get( 'Content-Location' );
 	return location ? location.split( '/' ).pop().replace( /\.[^.]+$/, '' ) : null;
 

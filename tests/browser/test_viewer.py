@@ -8,6 +8,7 @@ process: the page must show exactly the model the library makes.
 from __future__ import annotations
 
 import re
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -170,6 +171,47 @@ def test_a_shared_url_restores_the_parameters(page, browser, server, console, sc
         screenshot(opened, "receiver")
     finally:
         other.close()
+
+
+def test_a_key_link_reopens_the_model_with_its_sliders(page, browser, server, screenshot):
+    assert open_viewer(page, viewer_url(server, "table")) == "ready"
+    type_value(page, "leg_segments", 5)
+    assert settled(page) == "ready"
+    shared, key = state(page)["params"], stats(page)["key"]
+    assert shared["leg_segments"] == 5
+
+    other = browser.new_context(viewport=page.viewport_size)
+    try:
+        opened = other.new_page()
+        assert open_viewer(opened, f"{server}?key={key}") == "ready"
+        assert state(opened)["recipe"] == "table"
+        assert state(opened)["params"] == state(opened)["shown"] == shared
+        expect(opened.locator("[data-param=leg_segments] input")).to_have_value("5")
+        assert stats(opened)["key"] == key
+        assert "leg_segments=5" in opened.url and "key=" not in opened.url
+        screenshot(opened)
+    finally:
+        other.close()
+
+
+def test_an_unknown_key_link_is_reported_and_opens_the_defaults(page, server, console):
+    console.allow_failed_loads()  # the 404 of the key's source
+    assert open_viewer(page, f"{server}?key={'0' * 32}") == "ready"
+    expect(page.locator("#param-errors")).to_contain_text("does not know the linked model")
+
+
+def test_the_download_links_point_at_every_offered_format(page, server):
+    assert open_viewer(page, viewer_url(server, "chair")) == "ready"
+    key = stats(page)["key"]
+    for ext in ("glb", "obj", "stl", "usdz"):
+        link = page.locator(f"#download-{ext}")
+        expect(link).not_to_have_attribute("aria-disabled", "true")
+        assert link.get_attribute("href").endswith(f"/api/models/{key}.{ext}")
+        with page.expect_download() as download:
+            link.click()
+        assert download.value.suggested_filename == f"chair-{key[:12]}.{ext}"
+        if ext == "usdz":
+            assert Path(download.value.path()).read_bytes()[:2] == b"PK"  # a zip package
 
 
 def test_clicking_a_part_in_the_tree_highlights_it(page, server, screenshot):
