@@ -5,13 +5,15 @@ and pass it to `service.app.create_app`.
 """
 
 from functools import lru_cache
+from importlib import resources
 from pathlib import Path
 from typing import Annotated, Literal
 
 from pydantic import Field, field_validator
 from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
 
-STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
+#: The viewer, package data of ``service`` (``service/static``), wherever it is installed.
+STATIC_DIR = Path(str(resources.files(__package__) / "static"))
 
 
 class Settings(BaseSettings):

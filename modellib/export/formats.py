@@ -15,7 +15,7 @@ from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
 from .._version import __version__
-from .parts import CREASE_ANGLE, assign_parts, check_metadata, part_meshes, root_name
+from .parts import CREASE_ANGLE, check_metadata, export_parts
 
 if TYPE_CHECKING:
     from ..model import Model
@@ -34,9 +34,7 @@ def to_obj(
     import trimesh
     from trimesh.exchange.obj import export_obj
 
-    extras = check_metadata(metadata)
-    parts = assign_parts(model, root_name(model, extras))
-    meshes = part_meshes(model, parts, crease_angle)
+    extras, parts, meshes = export_parts(model, metadata, crease_angle)
     scene = trimesh.Scene()
     for p, name in enumerate(parts.names):
         if parts.face_counts[p] == 0:

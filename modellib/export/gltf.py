@@ -29,16 +29,7 @@ import numpy as np
 import pygltflib as gl
 
 from .._version import __version__
-from .parts import (
-    CREASE_ANGLE,
-    PartMeshes,
-    Parts,
-    assign_parts,
-    check_metadata,
-    part_material,
-    part_meshes,
-    root_name,
-)
+from .parts import CREASE_ANGLE, PartMeshes, Parts, export_parts, part_material
 
 if TYPE_CHECKING:
     from ..model import Model
@@ -110,9 +101,7 @@ def _document(
     model: Model, metadata: Mapping[str, Any] | None, crease_angle: float
 ) -> tuple[dict[str, Any], np.ndarray]:
     """The glTF JSON document (as a dict) and its binary buffer (uint8, 4-byte padded)."""
-    extras = check_metadata(metadata)
-    parts = assign_parts(model, root_name(model, extras))
-    meshes = part_meshes(model, parts, crease_angle)
+    extras, parts, meshes = export_parts(model, metadata, crease_angle)
     gltf, blob = _build(parts, meshes)
     document = json.loads(gltf.gltf_to_json(separators=(",", ":"), indent=None))
     # extras go in after pygltflib's serialisation, which drops empty lists and dicts

@@ -15,7 +15,7 @@ import colorsys
 import json
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -305,6 +305,23 @@ def part_meshes(model: Model, parts: Parts, crease_angle: float = CREASE_ANGLE) 
         crease_angle,
         topology=model.topology,
     )
+
+
+class Exported(NamedTuple):
+    """What every writer starts from: checked metadata, the part tree and its meshes."""
+
+    extras: dict[str, Any] | None
+    parts: Parts
+    meshes: PartMeshes
+
+
+def export_parts(
+    model: Model, metadata: Mapping[str, Any] | None = None, crease_angle: float = CREASE_ANGLE
+) -> Exported:
+    """Check ``metadata``, assign the parts (root named by `root_name`) and split them."""
+    extras = check_metadata(metadata)
+    parts = assign_parts(model, root_name(model, extras))
+    return Exported(extras, parts, part_meshes(model, parts, crease_angle))
 
 
 def _stable_order(keys: np.ndarray, num_keys: int) -> np.ndarray:

@@ -35,16 +35,7 @@ import numpy as np
 from pxr import Gf, Kind, Sdf, Tf, Usd, UsdGeom, UsdShade, UsdUtils, UsdValidation, Vt
 
 from ..errors import ExportError
-from .parts import (
-    CREASE_ANGLE,
-    PartMeshes,
-    Parts,
-    assign_parts,
-    check_metadata,
-    part_material,
-    part_meshes,
-    root_name,
-)
+from .parts import CREASE_ANGLE, PartMeshes, Parts, export_parts, part_material
 
 if TYPE_CHECKING:
     from ..model import Model
@@ -83,9 +74,7 @@ def to_usdz(
     -------
     bytes: the package, the same bytes for the same model and metadata.
     """
-    extras = check_metadata(metadata)
-    parts = assign_parts(model, root_name(model, extras))
-    meshes = part_meshes(model, parts, crease_angle)
+    extras, parts, meshes = export_parts(model, metadata, crease_angle)
     with tempfile.TemporaryDirectory(prefix="procmod-usd-") as folder:
         layer_path = str(Path(folder, f"{parts.names[0]}.usdc"))
         package_path = str(Path(folder, f"{parts.names[0]}.usdz"))

@@ -303,30 +303,21 @@ def subdivide(
         raise MeshTooLargeError(
             f"max_faces: {levels} levels would make {predicted} faces, over max_faces={max_faces}"
         )
-    return _steps(vertices, corners, offsets, diagonal, in_r, levels, smoothness, beta, topo)
 
+    def steps(vertices, corners, offsets, diagonal, in_r, topology):
+        for _ in range(levels):  # a step's new faces, after its kept ones, are the next R
+            step = sqrt2_step(
+                vertices, corners, offsets, diagonal, in_r, smoothness, beta, topology
+            )
+            yield step
+            vertices, corners, offsets = step.vertices, step.corners, step.offsets
+            diagonal, topology = step.diagonal, Topology(len(vertices), corners, offsets)
+            if in_r is not None:
+                kept = len(in_r) - int(np.count_nonzero(in_r))
+                in_r = np.zeros(len(offsets) - 1, dtype=bool)
+                in_r[kept:] = True
 
-def _steps(
-    vertices: np.ndarray,
-    corners: np.ndarray,
-    offsets: np.ndarray,
-    diagonal: np.ndarray,
-    in_r: np.ndarray | None,
-    levels: int,
-    smoothness: float,
-    beta: Mapping[int, float] | None,
-    topology: Topology,
-) -> Iterator[Sqrt2Result]:
-    """The level loop of `subdivide`: a step's new faces (after its kept ones) are the next R."""
-    for _ in range(levels):
-        step = sqrt2_step(vertices, corners, offsets, diagonal, in_r, smoothness, beta, topology)
-        yield step
-        vertices, corners, offsets = step.vertices, step.corners, step.offsets
-        diagonal, topology = step.diagonal, Topology(len(vertices), corners, offsets)
-        if in_r is not None:
-            kept = len(in_r) - int(np.count_nonzero(in_r))
-            in_r = np.zeros(len(offsets) - 1, dtype=bool)
-            in_r[kept:] = True
+    return steps(vertices, corners, offsets, diagonal, in_r, topo)
 
 
 def predict_num_faces(topology: Topology, region: np.ndarray | None = None, levels: int = 1) -> int:
