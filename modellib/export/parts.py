@@ -5,8 +5,10 @@ under one root part that stands for the whole model. Each face belongs to
 exactly one part, its most specific named selection (`assign_parts`). Each part
 is then cut into a triangle mesh of its own whose vertices are split where the
 surface has a crease, so box edges stay sharp and subdivided surfaces stay
-smooth (`split_parts`). It also holds what every writer shares: the check of
-the ``metadata`` mapping, the root part's name and each part's material.
+smooth (`split_parts`). Normals are computed on the whole surface before it is
+cut into parts, so a vertex on a smooth seam carries one normal in both parts.
+It also holds what every writer shares: the check of the ``metadata`` mapping,
+the root part's name and each part's material.
 """
 
 from __future__ import annotations
@@ -199,6 +201,7 @@ class PartMeshes:
     ----------
     positions : (N, 3) float64 vertex positions
     normals : (N, 3) float64 unit vertex normals
+    source_vertex : (N,) int64 the model vertex each output vertex copies
     vertex_offsets : (P + 1,) int64
     triangles : (T, 3) int64 vertex ids (global, into ``positions``), CCW from outside
     triangle_offsets : (P + 1,) int64
@@ -207,6 +210,7 @@ class PartMeshes:
 
     positions: np.ndarray
     normals: np.ndarray
+    source_vertex: np.ndarray
     vertex_offsets: np.ndarray
     triangles: np.ndarray
     triangle_offsets: np.ndarray
@@ -243,11 +247,12 @@ def split_parts(
 ) -> PartMeshes:
     """Fan-triangulate the faces part by part, with crease-angle vertex normals.
 
-    The corners around a vertex are joined across each edge whose two faces lie
-    in the same part, traverse it in opposite directions, and have normals less
-    than ``crease_angle`` apart. Each connected fan of corners becomes one output
-    vertex whose normal is the area-weighted mean of its faces' normals (+y when
-    all of them have zero area).
+    The corners around a vertex are joined across each edge whose two faces
+    traverse it in opposite directions and have normals less than
+    ``crease_angle`` apart, whatever their parts. Each connected fan of corners
+    has the area-weighted mean of its faces' normals (+y when all of them have
+    zero area), and becomes one output vertex per part among its faces, so the
+    two sides of a smooth seam between parts share their normal.
 
     Parameters
     ----------
@@ -274,19 +279,24 @@ def split_parts(
     fan = _fan_roots(
         corners,
         topo.next_corner,
-        *_smooth_links(topo, corners, area, length, face_part, cos_crease),
+        *_smooth_links(topo, corners, area, length, cos_crease),
         len(vertices),
     )
-    corner_vertex, roots, root_part = _number_fans(fan, face, face_part, num_parts)
-    del fan  # (C,): drop it before the per-corner work below
+    fan_id, num_fans = _compact(fan)
+    fan_normals = _fan_normals(fan_id, face, area, num_fans)
+    corner_vertex, roots, root_part = _number_fans(
+        _part_fans(fan, face_part[face], num_parts), face, face_part, num_parts
+    )
+    normals = fan_normals[fan_id[roots]]
+    del fan, fan_id  # (C,): drop them before the per-corner work below
 
-    normals = _fan_normals(corner_vertex, face, area, len(roots))
     face_order = _stable_order(face_part, num_parts)
     triangles, tri_face = _part_triangles(corner_vertex, offsets, face_order)
     tri_counts = np.bincount(face_part, weights=np.diff(offsets) - 2, minlength=num_parts)
     return PartMeshes(
         positions=vertices[corners[roots]],
         normals=normals,
+        source_vertex=corners[roots],
         vertex_offsets=grouping.sizes_to_offsets(np.bincount(root_part, minlength=num_parts)),
         triangles=triangles,
         triangle_offsets=grouping.sizes_to_offsets(tri_counts.astype(np.int64)),
@@ -335,14 +345,13 @@ def _smooth_links(
     corners: np.ndarray,
     area: np.ndarray,
     length: np.ndarray,
-    face_part: np.ndarray,
     cos_crease: float,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The twin half-edges ``(h, t)`` (m,) int64 of the edges the crease split keeps smooth.
 
-    An edge is smooth when its two faces lie in the same part, traverse it in
-    opposite directions and have area vectors (``area`` (3, F), ``length`` (F,))
-    less than the crease angle apart; a zero-area face joins its neighbours.
+    An edge is smooth when its two faces traverse it in opposite directions and
+    have area vectors (``area`` (3, F), ``length`` (F,)) less than the crease
+    angle apart; a zero-area face joins its neighbours.
     """
     h, t = topo.twin_pairs
     f, g = topo.face_of_corner[h], topo.face_of_corner[t]
@@ -352,9 +361,40 @@ def _smooth_links(
     bound = (cos_crease * length)[f]
     bound *= length[g]
     smooth = dot >= bound
-    smooth &= face_part[f] == face_part[g]
     smooth &= corners[t] == corners[topo.next_corner[h]]  # consistently oriented
     return h[smooth], t[smooth]
+
+
+def _compact(roots: np.ndarray) -> tuple[np.ndarray, int]:
+    """Number the distinct values of ``roots`` (C,), each its own root, in ascending order.
+
+    Returns ``(ids (C,) int64, count)``.
+    """
+    is_root = np.zeros(len(roots), dtype=bool)
+    is_root[roots] = True
+    first = np.flatnonzero(is_root)
+    ids = np.empty(len(roots), dtype=np.int64)
+    ids[first] = np.arange(len(first), dtype=np.int64)
+    return ids[roots], len(first)
+
+
+def _part_fans(fan: np.ndarray, corner_part: np.ndarray, num_parts: int) -> np.ndarray:
+    """Root corner (C,) of each corner's piece of its fan within its part.
+
+    A fan whose corners all lie in its root's part stays whole; the corners of a
+    fan in other parts are grouped by (fan, part), each group rooted at its
+    smallest corner.
+    """
+    seam = np.flatnonzero(corner_part != corner_part[fan])
+    if not len(seam):
+        return fan
+    order, keys = grouping.stable_argsort(fan[seam] * np.int64(num_parts) + corner_part[seam])
+    starts = np.ones(len(keys), dtype=bool)
+    np.not_equal(keys[1:], keys[:-1], out=starts[1:])
+    smallest = seam[order][starts]  # the stable sort keeps each group's corners ascending
+    pieces = fan.copy()
+    pieces[seam[order]] = np.repeat(smallest, np.diff(np.append(np.flatnonzero(starts), len(keys))))
+    return pieces
 
 
 def _number_fans(

@@ -7,6 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import modellib
 from modellib import Faces, Model, grouping
 from modellib.errors import ExportError
 from modellib.export import assign_parts, split_parts
@@ -280,3 +281,51 @@ def test_bipyramid_apexes_are_single_fans(n):
         here = np.flatnonzero(np.all(meshes.positions == vertices[apex], axis=1))
         assert len(here) == 1
         np.testing.assert_allclose(meshes.normals[here[0]], [0, 0, z], atol=1e-12)
+
+
+# ---- normals across part seams -----------------------------------------------------
+
+
+def corner_vertex(meshes, num_vertices: int):
+    """``lookup(faces (k,), vertices (k,)) -> (k,)`` output vertex of each source corner."""
+    out = meshes.triangles.ravel()
+    keys = np.repeat(meshes.triangle_face, 3) * num_vertices + meshes.source_vertex[out]
+    order = np.argsort(keys, kind="stable")
+    keys, out = keys[order], out[order]
+
+    def lookup(faces, vertices):
+        at = np.searchsorted(keys, faces * num_vertices + vertices)
+        assert np.array_equal(keys[at], faces * num_vertices + vertices)
+        return out[at]
+
+    return lookup
+
+
+@pytest.mark.parametrize("name", modellib.recipes.names())
+def test_smooth_seams_share_their_normals(name):
+    """At both ends of a seam edge flatter than 20°, the two parts' normals agree within 1°."""
+    model = modellib.build(name)
+    parts = assign_parts(model)
+    meshes = part_meshes(model, parts)
+    topo = model.topology
+    h, t = topo.twin_pairs
+    f, g = topo.face_of_corner[h], topo.face_of_corner[t]
+    normals = model.face_normals()
+    seam = (parts.face_part[f] != parts.face_part[g]) & (
+        np.einsum("ij,ij->i", normals[f], normals[g]) > np.cos(np.radians(20))
+    )
+    assert seam.any() or name not in ("human", "egg_human", "luggage")  # these have joints
+    lookup = corner_vertex(meshes, model.num_vertices)
+    for end in (h, topo.next_corner[h]):
+        v = model.corners[end[seam]]
+        a, b = lookup(f[seam], v), lookup(g[seam], v)
+        cos = np.einsum("ij,ij->i", meshes.normals[a], meshes.normals[b])
+        assert np.all(cos > np.cos(np.radians(1.0))), name
+
+
+def test_sharp_edges_keep_their_split():
+    """A box's 90° edges stay creased: 3 normals at every corner, one per side."""
+    box = Model.box()
+    meshes = part_meshes(box, assign_parts(box))
+    assert len(meshes.positions) == 24
+    np.testing.assert_allclose(np.abs(meshes.normals).sum(axis=1), 1.0)
