@@ -336,6 +336,10 @@ def _facing(
 ) -> np.ndarray:
     """Indices into the region's vertices ``vids`` of those on a region face facing side σ.
 
+    A facing face that crosses the centre line gives only its corners on side σ, so
+    the two sides of a region, shaped in turn, stay independent (and symmetric for
+    mirrored curves).
+
     The orientation check uses the whole mesh: by the divergence theorem the flux
     Σ_f (A_f·ê1)(s_f - c) of a closed mesh with outward faces is its volume (> 0)
     for any c, so a negative flux means inverted faces.
@@ -343,7 +347,8 @@ def _facing(
     area = face_area_vectors(points, corners, offsets)
     along = area @ e1
     sizes = np.diff(offsets)
-    face_s = grouping.segment_sum((points @ e1)[corners], offsets) / sizes
+    corner_s = (points @ e1)[corners]  # (C,)
+    face_s = grouping.segment_sum(corner_s, offsets) / sizes
     flux = float(along @ (face_s - centre))
     if flux < -eps * np.abs(along).sum():
         raise OrientationError(
@@ -352,8 +357,11 @@ def _facing(
         )
     size = np.linalg.norm(area, axis=1)
     facing = mask & (sigma * along >= FACING_MIN_COS * size) & (size > 0)
+    on_side = sigma * (corner_s - centre) > eps  # (C,)
+    reaches_side = np.repeat(grouping.segment_any(on_side, offsets), sizes)
+    take = np.repeat(facing, sizes) & (on_side | ~reaches_side)
     on = np.zeros(len(points), dtype=bool)
-    on[corners[np.repeat(facing, sizes)]] = True
+    on[corners[take]] = True
     return np.flatnonzero(on[vids])
 
 

@@ -443,3 +443,30 @@ def test_inward_facing_region_of_a_valid_shell_is_not_called_inverted():
     changed = moved_mask(shell.vertices, r.vertices)
     assert r.report.moved == changed.sum() == 5 * 4
     assert np.all(shell.vertices[changed, 0] == -0.5)
+
+
+@pytest.mark.parametrize("levels", range(5))
+@pytest.mark.parametrize("cells", [(1, 2, 1), (2, 3, 2)])
+def test_both_sides_shaped_in_turn_stay_mirror_symmetric(levels, cells):
+    """Fig. 8: a box flat-subdivided ``levels`` times, each side shaped to mirrored curves.
+
+    The result is mirror symmetric at every level, and every vertex that was on a
+    side plane (the silhouette along the projection) ends on its curve.
+    """
+    from scipy.spatial import cKDTree
+
+    w, h, d = 0.398, 0.611, 0.288
+    right = Bezier([[w / 2, h / 2, 0], [w / 2 - 0.35 * w, 0, 0], [w / 2 - 0.1 * w, -h / 2, 0]])
+    left = Bezier(right.points * [-1, 1, 1])
+    m = Model.box((w, h, d), cells=cells)
+    m.subdivide(smoothness=0.0, levels=levels)
+    on_side = np.abs(np.abs(m.vertices[:, 0]) - w / 2) < 1e-12
+    for curve in (right, left):
+        m.shape_to_curve(m.root, curve, (0, 0, 1), (1, 0, 0))
+    v = m.vertices
+    distance, _ = cKDTree(v).query(v * [-1, 1, 1])
+    assert distance.max() < 1e-9
+    ts = np.linspace(0, 1, 20001)
+    outline = right(ts)
+    x_at = np.interp(v[on_side, 1], outline[::-1, 1], outline[::-1, 0])
+    np.testing.assert_allclose(np.abs(v[on_side, 0]), x_at, atol=1e-6)
