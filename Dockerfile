@@ -1,5 +1,7 @@
 # procmod service image: the README's start command, on a slim Python, as a non-root user.
 # Steps match the README: `pip install .` then `python -m service` (PROCMOD_HOST=0.0.0.0 here).
+# The package is installed (not editable) and the source removed, so the service runs from
+# site-packages, viewer included (package data service/static), in the user's home folder.
 FROM python:3.11-slim
 
 ENV PYTHONDONTWRITEBYTECODE=1 \
@@ -7,15 +9,16 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
     PIP_NO_CACHE_DIR=1 \
     PIP_DISABLE_PIP_VERSION_CHECK=1
 
-WORKDIR /app
+WORKDIR /src
 COPY pyproject.toml README.md ./
 COPY modellib ./modellib
 COPY service ./service
-COPY static ./static
 RUN pip install . \
+    && cd / && rm -rf /src \
     && useradd --create-home --uid 10001 procmod
 
 USER procmod
+WORKDIR /home/procmod
 ENV PROCMOD_HOST=0.0.0.0 \
     PROCMOD_PORT=8000
 EXPOSE 8000

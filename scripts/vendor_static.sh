@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Re-vendor the viewer's browser dependencies (three.js, lil-gui) from node_modules
-# into static/vendor, with their licence files, so the page needs no build step and
+# into service/static/vendor, with their licence files, so the page needs no build step and
 # no internet access. Versions come from package.json / package-lock.json:
-# bump them there, run `npm install`, then run this script and commit static/vendor.
+# bump them there, run `npm install`, then run this script and commit service/static/vendor.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -12,7 +12,7 @@ fi
 
 three=node_modules/three
 lil=node_modules/lil-gui
-out=static/vendor
+out=service/static/vendor
 rm -rf "$out"
 mkdir -p "$out/three/addons" "$out/lil-gui"
 

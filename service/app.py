@@ -2,12 +2,15 @@
 
 `create_app` snapshots the recipe registry (one typed build route per recipe),
 makes the `ModelService` (cache and worker pool), puts the cache-hit fast path
-in front of the routes and mounts the viewer from ``static/`` at ``/`` after
-the ``/api`` and ``/healthz`` routes.
+in front of the routes and mounts the viewer at ``/`` after the ``/api`` and
+``/healthz`` routes: the package data ``service/static`` (`Settings.static_dir`),
+found through ``importlib.resources`` wherever the package is installed. An app
+without its viewer is an error at creation, never a silent 404 at ``/``.
 """
 
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
+from pathlib import Path
 
 from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
@@ -70,6 +73,19 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             allow_headers=["Content-Type", "If-None-Match"],
             expose_headers=EXPOSED_HEADERS,
         )
-    if settings.static_dir.is_dir():
-        app.mount("/", StaticFiles(directory=settings.static_dir, html=True), name="static")
+    app.mount("/", viewer_files(settings.static_dir), name="static")
     return app
+
+
+def viewer_files(directory: Path) -> StaticFiles:
+    """The viewer's files in ``directory``, served with ``index.html`` at ``/``.
+
+    Raises `RuntimeError` when ``directory`` has no ``index.html`` (a package
+    built without its data, or a wrong ``PROCMOD_STATIC_DIR``).
+    """
+    if not (directory / "index.html").is_file():
+        raise RuntimeError(
+            f"the viewer is missing: no index.html in {directory} (PROCMOD_STATIC_DIR; "
+            "the package ships it as service/static)"
+        )
+    return StaticFiles(directory=directory, html=True)

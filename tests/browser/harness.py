@@ -41,7 +41,7 @@ START_TIMEOUT_S = 30.0
 SETTLE_TIMEOUT_MS = 60_000
 #: SwiftShader's performance note whenever the canvas is read back; harmless.
 READ_PIXELS_STALL = re.compile(r"GPU stall due to ReadPixels")
-#: The URL hash that turns on the viewer's preserveDrawingBuffer (static/app.js).
+#: The URL hash that turns on the viewer's preserveDrawingBuffer (service/static/app.js).
 PRESERVE_DRAWING_BUFFER = "#preserve-drawing-buffer"
 #: Chrome logs every 4xx answer, also the ones a test or figure provokes on purpose.
 FAILED_LOAD = re.compile(r"^Failed to load resource: the server responded with a status of 4\d\d")

@@ -95,6 +95,10 @@ def test_dockerfile_runs_the_readme_commands_as_a_non_root_user():
     assert "pip install ." in " ".join(instructions("RUN"))
     (user,) = instructions("USER")
     assert user not in ("root", "0")
+    assert "pip install -e" not in " ".join(instructions("RUN")), "a plain install, not editable"
+    source, *_, runtime = instructions("WORKDIR")
+    assert "rm -rf " + source in " ".join(instructions("RUN")), "the source is removed"
+    assert runtime != source and not runtime.startswith(source + "/"), "runs outside the source"
     assert instructions("EXPOSE") == ["8000"]
     assert image_env()["PROCMOD_HOST"] == "0.0.0.0"
     (cmd,) = instructions("CMD")
@@ -123,23 +127,23 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def test_image_start_command_serves_and_its_healthcheck_passes():
+def test_image_start_command_serves_and_its_healthcheck_passes(tmp_path):
     port = free_port()
     env = {**os.environ, **image_env(), "PROCMOD_HOST": "127.0.0.1", "PROCMOD_PORT": str(port)}
     cmd = exec_form(instructions("CMD")[0])
     check = exec_form(instructions("HEALTHCHECK")[0].split("CMD", 1)[1])
     run = [sys.executable if c == "python" else c for c in cmd]
     probe = [sys.executable if c == "python" else c for c in check]
-    server = subprocess.Popen(run, cwd=ROOT, env=env, stderr=subprocess.PIPE)
+    server = subprocess.Popen(run, cwd=tmp_path, env=env, stderr=subprocess.PIPE)
     try:
         deadline = time.monotonic() + 30
-        while subprocess.run(probe, cwd=ROOT, env=env).returncode != 0:
+        while subprocess.run(probe, cwd=tmp_path, env=env, timeout=10).returncode != 0:
             assert server.poll() is None, server.stderr.read().decode()
             assert time.monotonic() < deadline, "no /healthz within 30 s"
             time.sleep(0.2)
-        with urllib.request.urlopen(f"http://127.0.0.1:{port}/") as page:
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=10) as page:
             assert page.status == 200 and b"<html" in page.read().lower()
     finally:
         server.terminate()
         server.wait(timeout=10)
-    assert subprocess.run(probe, cwd=ROOT, env=env).returncode == 1
+    assert subprocess.run(probe, cwd=tmp_path, env=env, timeout=10).returncode == 1
