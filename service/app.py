@@ -19,12 +19,13 @@ from fastapi.staticfiles import StaticFiles
 import modellib
 from modellib import recipes
 
+from .batches import Batches
 from .config import Settings, get_settings
 from .errors import add_handlers
 from .fastpath import CacheHitMiddleware
 from .limits import RequestLimitsMiddleware
 from .responses import ModelService
-from .routes import health, models
+from .routes import batches, health, models
 from .routes.recipes import recipe_router
 
 EXPOSED_HEADERS = [
@@ -43,10 +44,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     """A new app over ``settings`` (default: `get_settings()`, from the environment)."""
     settings = settings or get_settings()
     service = ModelService(settings)
+    jobs = Batches(settings, service.tiers)
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         yield
+        await jobs.close()
+        await service.tiers.close()
         service.close()
 
     app = FastAPI(
@@ -57,10 +61,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     )
     app.state.settings = settings
     app.state.service = service
+    app.state.batches = jobs
     served = [recipes.get(name) for name in recipes.names()]
     app.include_router(health.router)
     app.include_router(recipe_router(served))
     app.include_router(models.router)
+    app.include_router(batches.router)
     add_handlers(app)
     # the last added runs first: CORS, then limits, then cache hits, then the routes
     app.add_middleware(CacheHitMiddleware, service=service, recipes=served)
@@ -69,7 +75,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.add_middleware(
             CORSMiddleware,
             allow_origins=settings.cors_origins,
-            allow_methods=["GET", "POST"],
+            allow_methods=["GET", "POST", "DELETE"],
             allow_headers=["Content-Type", "If-None-Match"],
             expose_headers=EXPOSED_HEADERS,
         )

@@ -24,6 +24,7 @@ from modellib import export, recipes
 from modellib.errors import MeshTooLargeError, ParameterError
 from modellib.recipes import Recipe, RecipeParams
 
+from . import metrics
 from .config import Settings
 from .errors import RejectedParamsError, blamed_loc
 
@@ -83,13 +84,16 @@ class Builder:
 
     Attributes
     ----------
-    builds : number of builds started (requests that reached the pool)
+    builds : number of builds started (requests that reached the pool), also counted
+        in ``procmod_builds_total``
     pool : the running worker pool, or None before the first build and after `close`
+    inline : build in the calling thread, blocking it (a Celery worker process is the pool)
     """
 
-    def __init__(self, settings: Settings):
+    def __init__(self, settings: Settings, inline: bool = False):
         self.face_budget = settings.face_budget
         self.builds = 0
+        self.inline = inline
         self.pool: Executor | None = None
         self._pool_kind = settings.build_pool
         self._pool_size = settings.build_workers
@@ -121,19 +125,29 @@ class Builder:
         params = _validate(recipe, canonical)
         self._check_estimate(recipe, params)
         self.builds += 1
-        loop = asyncio.get_running_loop()
-        job = (build_model, recipe.name, params, fmt.name, key, self.face_budget)
+        metrics.BUILDS.labels(recipe.name).inc()
+        job = (recipe.name, params, fmt.name, key, self.face_budget)
         try:
-            try:
-                return await loop.run_in_executor(self._executor(), *job)
-            except BrokenProcessPool:  # a worker died (e.g. out of memory): start afresh
-                self.close()
-                return await loop.run_in_executor(self._executor(), *job)
+            with metrics.BUILDS_IN_FLIGHT.track_inprogress():
+                built = await self._run(job)
         except MeshTooLargeError as error:
             raise RejectedParamsError("face_budget", str(error)) from None
         except ParameterError as error:
             fields = [error.param] if error.param in recipe.Params.model_fields else []
             raise RejectedParamsError("parameter", str(error), fields) from None
+        seconds = (built.build_ms + built.encode_ms) / 1e3
+        metrics.BUILD_SECONDS.labels(recipe.name).observe(seconds)
+        return built
+
+    async def _run(self, job: tuple[Any, ...]) -> Built:
+        if self.inline:
+            return build_model(*job)
+        loop = asyncio.get_running_loop()
+        try:
+            return await loop.run_in_executor(self._executor(), build_model, *job)
+        except BrokenProcessPool:  # a worker died (e.g. out of memory): start afresh
+            self.close()
+            return await loop.run_in_executor(self._executor(), build_model, *job)
 
     def _check_estimate(self, recipe: Recipe, params: RecipeParams) -> None:
         """Reject before any work when the recipe's face estimate is over budget.

@@ -5,13 +5,17 @@ recently used ones past its budget. `ByteLRU.get_or_create` runs at most one
 creation per key at a time: concurrent callers for the same key await the same
 task, which is shielded so that a caller that times out or disconnects does not
 cancel the work the others are waiting for. Everything runs on the event loop;
-no locks are needed.
+no locks are needed. Values found count as ``procmod_cache_hits_total{tier}``
+(the memory tier unless told otherwise), and each `get_or_create` that finds
+nothing as ``procmod_cache_misses_total{tier}``.
 """
 
 import asyncio
 from collections import OrderedDict
 from collections.abc import Awaitable, Callable, Hashable
 from typing import Generic, Protocol, TypeVar
+
+from . import metrics
 
 
 class Sized(Protocol):
@@ -30,10 +34,14 @@ class ByteLRU(Generic[V]):
     ----------
     max_bytes : int
         Budget; a value larger than the whole budget is returned but not stored.
+    tier : str
+        Label of its hits in ``procmod_cache_hits_total``.
     """
 
-    def __init__(self, max_bytes: int):
+    def __init__(self, max_bytes: int, tier: str = "memory"):
         self.max_bytes = max_bytes
+        self.tier = tier
+        self._hits = metrics.MEMORY_HITS if tier == "memory" else metrics.CACHE_HITS.labels(tier)
         self.nbytes = 0
         self._items: OrderedDict[Hashable, V] = OrderedDict()
         self._inflight: dict[Hashable, asyncio.Future[V]] = {}
@@ -50,6 +58,7 @@ class ByteLRU(Generic[V]):
         value = self._items.get(key)
         if value is not None:
             self._items.move_to_end(key)
+            self._hits.inc()
         return value
 
     def put(self, key: Hashable, value: V) -> None:
@@ -75,6 +84,7 @@ class ByteLRU(Generic[V]):
         value = self.get(key)
         if value is not None:
             return value, True
+        metrics.CACHE_MISSES.labels(self.tier).inc()
         task = self._inflight.get(key)
         if task is None:
             task = asyncio.ensure_future(create())

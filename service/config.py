@@ -40,6 +40,45 @@ class Settings(BaseSettings):
     )
     build_workers: int = Field(2, ge=1, description="builds running at once, per uvicorn worker")
     static_dir: Path = Field(STATIC_DIR, description="directory of the viewer served at /")
+    data_dir: str = Field(
+        "~/.cache/procmod",
+        description="folder of the persistent store (models and key records); a temporary "
+        "folder when it cannot be made, none when empty",
+    )
+    data_bytes: int = Field(
+        2 * 2**30, ge=0, description="bytes of model files the persistent store keeps"
+    )
+    redis_url: str = Field(
+        "", description="Redis shared by replicas (cache, single flight, batches); none: local"
+    )
+    redis_share_bytes: int = Field(
+        4 * 2**20, ge=0, description="largest model stored in Redis (larger ones are rebuilt)"
+    )
+    redis_ttl: int = Field(
+        7 * 86400, ge=1, description="seconds model bytes live in Redis (records stay)"
+    )
+    redis_timeout: float = Field(
+        0.5, gt=0, description="seconds a Redis call may take before it counts as down"
+    )
+    redis_retry: float = Field(
+        5.0, gt=0, description="seconds Redis is skipped after it failed, before a retry"
+    )
+    lock_seconds: float = Field(
+        10.0, gt=0, description="lifetime of a build lock in Redis (renewed while building)"
+    )
+    batch_max_items: int = Field(1000, ge=1, description="most items in one batch (413 above)")
+    batch_max_queued: int = Field(
+        10_000, ge=1, description="most batch items waiting at once, all batches (429 above)"
+    )
+    batch_time_limit: float = Field(
+        120.0, gt=0, description="seconds one batch build may run on a worker"
+    )
+    batch_visibility: float = Field(
+        600.0,
+        gt=0,
+        description="seconds before a killed worker's batch builds are handed out again",
+    )
+    batch_expires: int = Field(86400, ge=1, description="seconds a batch's record is kept")
 
     @field_validator("cors_origins", mode="before")
     @classmethod

@@ -26,6 +26,7 @@ from .builds import Builder, Built, KeyIndex
 from .cache import ByteLRU
 from .config import Settings
 from .errors import BuildTimeoutError
+from .flight import Tiers
 
 CACHE_IMMUTABLE = b"public, max-age=31536000, immutable"
 CACHE_REVALIDATE = b"no-cache"
@@ -150,6 +151,7 @@ class ModelService:
         self.timeout = settings.request_timeout
         self.builder = Builder(settings)
         self.index = KeyIndex()
+        self.tiers = Tiers(settings, self.builder, self.index)
 
     @property
     def builds(self) -> int:
@@ -193,7 +195,7 @@ class ModelService:
         self.index.remember(key, recipe.name, canonical)
 
         async def create() -> Entry:
-            return Entry.make(key, fmt, await self.builder.build(recipe, canonical, key, fmt))
+            return Entry.make(key, fmt, await self.tiers.fetch(recipe, canonical, key, fmt))
 
         try:
             entry, hit = await asyncio.wait_for(
@@ -206,6 +208,11 @@ class ModelService:
     def lookup(self, key: str) -> tuple[Recipe, dict[str, Any]] | None:
         """The recipe and canonical parameters behind a key this process has seen."""
         return self.index.lookup(key)
+
+    async def find(self, key: str) -> tuple[Recipe, dict[str, Any]] | None:
+        """The recipe and canonical parameters behind a key this process has seen, or
+        that the persistent store or Redis knows."""
+        return await self.tiers.find(key)
 
     def knows(self, key: str, fmt: export.Format) -> bool:
         """Whether ``key`` in ``fmt`` is cached or can be rebuilt (a content address to answer)."""

@@ -54,7 +54,7 @@ def test_readme_settings_table_matches_the_settings():
         field = fields[name.lower()]
         expected = field.default if field.default_factory is None else field.default_factory()
         shown = default.strip("`")
-        if expected == []:
+        if expected in ([], ""):
             assert shown == "(none)"
         elif isinstance(expected, (int, float)):
             assert type(expected)(shown) == expected, name

@@ -38,7 +38,7 @@ def _unknown(key: str, ext: str) -> HTTPException:
 @router.get("/{key}.json", operation_id="get_model_source", responses={404: ERRORS[404]})
 async def get_model_source(key: str, request: Request) -> ModelSource:
     """The recipe, recipe version and canonical parameters behind content key ``key``."""
-    found = service(request).lookup(key)
+    found = await service(request).find(key)
     if found is None:
         raise _unknown(key, "json")
     recipe, canonical = found
@@ -48,7 +48,7 @@ async def get_model_source(key: str, request: Request) -> ModelSource:
 async def _model(key: str, ext: str, request: Request) -> Response:
     models = service(request)
     fmt = BY_EXTENSION.get(ext)
-    found = None if fmt is None else models.lookup(key)
+    found = None if fmt is None else await models.find(key)
     if found is None:
         raise _unknown(key, ext)
     recipe, canonical = found
