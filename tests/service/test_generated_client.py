@@ -5,17 +5,20 @@ openapi-python-client (the test extra) generates a typed client from the
 the test imports it from there and builds every recipe through its typed
 ``build_<recipe>`` methods and body classes: the 200 must be bytes (a GLB), and
 a parameter the schema refuses must come back as the typed validation error
-naming the field.
+naming the field. openapi-typescript (npm, from the lockfile) turns the same
+document into TypeScript types, and a strict ``tsc`` compiles a use of them.
 """
 
 import importlib
 import json
+import os
 import socket
 import subprocess
 import sys
 import threading
 import time
 from collections.abc import Iterator
+from pathlib import Path
 from types import ModuleType
 
 import httpx
@@ -28,6 +31,8 @@ from service.app import create_app
 from service.config import Settings
 from service.routes.recipes import body_model
 
+ROOT = Path(__file__).resolve().parents[2]
+NODE_BIN = ROOT / "node_modules" / ".bin"
 PACKAGE = "procmod_client"
 START_SECONDS = 30
 GENERATE_SECONDS = 300
@@ -131,3 +136,44 @@ def test_a_refused_parameter_is_the_typed_validation_error(client_package, live_
     (item,) = error.detail
     assert item.loc == ["body", "num_legs"]
     assert item.msg
+
+
+#: A use of the generated TypeScript types: typed bodies, the shared format enum, a
+#: model response typed as binary (string under openapi-typescript), the 422 item.
+TS_USE = """
+import type { components, operations, paths } from "./api";
+
+type Schemas = components["schemas"];
+const format: Schemas["ModelFormat"] = "usdz";
+const body: Schemas["LuggageParams"] = { num_legs: 8 };
+type Build = operations["build_luggage"];
+type Glb = Build["responses"][200]["content"]["model/gltf-binary"];
+const bytes: Glb = "binary body";
+type Invalid = Build["responses"][422]["content"]["application/json"];
+const invalid: Invalid = { detail: [{ loc: ["body", "num_legs"], msg: "odd", type: "x" }] };
+type Source = paths["/api/models/{key}.json"]["get"]["responses"][200]["content"];
+const source: Source["application/json"] = { key: "k", recipe: "luggage", version: 1, params: {} };
+export const used = [format, body, bytes, invalid, source];
+"""
+
+
+def test_openapi_typescript_output_compiles(tmp_path: Path):
+    tools = [NODE_BIN / "openapi-typescript", NODE_BIN / "tsc"]
+    missing = [str(tool) for tool in tools if not tool.exists()]
+    if missing:
+        if os.environ.get("CI"):
+            pytest.fail(f"{missing} required under CI (npm ci installs them)")
+        pytest.skip(f"{missing} not found; run `npm ci`")
+    app = create_app(Settings(build_pool="thread"))
+    (tmp_path / "openapi.json").write_text(json.dumps(app.openapi()))
+    app.state.service.close()
+    (tmp_path / "use.ts").write_text(TS_USE)
+    steps = [
+        # without the flag, openapi-typescript 7 types a field with a default as required
+        # even in a request body (upstream issue 2489), so a partial body would not compile
+        [str(tools[0]), "openapi.json", "--output", "api.ts", "--default-non-nullable", "false"],
+        [str(tools[1]), "--strict", "--noEmit", "--target", "es2022", "use.ts", "api.ts"],
+    ]
+    for step in steps:
+        done = subprocess.run(step, cwd=tmp_path, capture_output=True, text=True, timeout=120)
+        assert done.returncode == 0, done.stdout + done.stderr
