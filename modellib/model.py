@@ -26,6 +26,7 @@ from .errors import (
     UnknownSelectionError,
 )
 from .labels import LabelSet
+from .ops import intersect
 from .ops.extrude import extrude_faces
 from .ops.shape import ShapeReport, shape_to_curve
 from .ops.subdivide import subdivide
@@ -310,6 +311,32 @@ class Model:
 
     def signed_volume(self) -> float:
         return signed_volume(self._vertices, self._corners, self._offsets)
+
+    def self_intersections(self, tol: float = intersect.DEFAULT_TOL) -> np.ndarray:
+        """Pairs of faces that intersect other than along their shared edges and vertices.
+
+        Faces are fan-triangulated from slot 0 (as exported); parts closer than
+        about ``tol`` times the bounding-box diagonal count as touching, so a
+        contact at a point, along an edge or over a face is an intersection.
+        See `modellib.ops.intersect.self_intersections`.
+
+        Returns
+        -------
+        (P, 2) int64 face pairs ``(f, g)``, ``f < g``, unique, sorted by ``f`` then ``g``.
+        """
+        return intersect.self_intersections(
+            self._vertices, self._corners, self._offsets, tol, topology=self.topology
+        )
+
+    def coincident_vertices(self, tol: float = intersect.DEFAULT_TOL) -> intersect.VertexGroups:
+        """Groups of distinct used vertices within ``tol`` times the bounding-box diagonal.
+
+        Returns
+        -------
+        `VertexGroups`: CSR ``offsets`` (G + 1,) int64 and ``vertices`` (K,) int64,
+        each group ascending, groups ordered by their smallest vertex id.
+        """
+        return intersect.coincident_vertices(self._vertices, self._corners, self._offsets, tol)
 
     # ---- labels and selections -------------------------------------------------------
 

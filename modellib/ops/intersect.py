@@ -54,7 +54,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import grouping
-from ..topology import Topology, face_area_vectors, fan_triangles
+from ..topology import Topology, fan_triangles
 
 #: Default length tolerance, relative to the used vertices' bounding-box diagonal.
 DEFAULT_TOL = 1e-9
@@ -66,8 +66,8 @@ _CHUNK_PAIRS = 1 << 21
 _CELLS_PER_FACE = 3.0
 #: Faces' first this many corners are compared when settling certified pairs.
 _MAX_CORNERS = 8
-#: Sub-cells per grid cell and axis in the broad phase's box masks (3 * _SUB + 3 <= 63).
-_SUB = 20
+#: Sub-cells per grid cell and axis in the broad phase's int32 box masks (3 * _SUB + 3 <= 31).
+_SUB = 9
 
 
 @dataclass(frozen=True)
@@ -218,33 +218,50 @@ def _certified_corners(
     here = [np.ascontiguousarray(vertices[:, k])[corners] for k in range(3)]
     a = [h[nxt] - h for h in here]  # to the next corner
     b = [h[prv] - h for h in here]  # to the previous corner
+    del here
     turn = _cross(a, b)  # along the face normal at a convex corner
+    ab = _dot(a, b)
     face = topology.face_of_corner
-    normal = [n[face] for n in _unit(_columns(face_area_vectors(vertices, corners, offsets)))]
-    cos_spread, face_ok = _face_shape(turn, normal, _dot(a, b), offsets)
-    # a vertex's direction: the sum of its corners' turn vectors (twice their areas)
+    # a face's direction: the sum of its corners' turn vectors
+    normal = [n[face] for n in _unit([grouping.segment_sum(t, offsets) for t in turn])]
+    cos_spread, face_ok = _face_shape(turn, normal, ab, offsets)
+    # a vertex's direction: the sum of its corners' turn vectors
     d = [n[corners] for n in _unit([np.bincount(corners, t, len(vertices)) for t in turn])]
     cos_tilt = _dot(normal, d)
-    sin_spread = np.sqrt(np.maximum(1 - cos_spread * cos_spread, 0))[face]
+    del normal
+    sin_spread = np.sqrt(np.maximum(1 - cos_spread * cos_spread, 0))
     sin_tilt = np.sqrt(np.maximum(1 - cos_tilt * cos_tilt, 0))
     # spread + tilt < pi/2 - margin, as cos(spread + tilt) > sin(margin)
     corner_ok = face_ok[face] & (cos_tilt > 0)
-    corner_ok &= cos_spread[face] * cos_tilt - sin_spread * sin_tilt > np.sin(_ANGLE_MARGIN)
-    ad, bd = _dot(a, d), _dot(b, d)
-    theta = np.arctan2(_dot(turn, d), _dot(a, b) - ad * bd)  # projected corner angle
+    corner_ok &= cos_spread[face] * cos_tilt - sin_spread[face] * sin_tilt > np.sin(_ANGLE_MARGIN)
+    theta = np.arctan2(_dot(turn, d), ab - _dot(a, d) * _dot(b, d))  # projected corner angle
     total = np.bincount(corners, theta, len(vertices))
-    count = topology.edge_face_count
-    ec = topology.edge_corners
-    bad_edge = (count > 2) | ((count == 2) & (corners[ec[:, 0]] == corners[ec[:, 1]]))
-    e_out = topology.edge_of_corner
-    e_in = e_out[prv]
-    corner_ok &= ~(bad_edge[e_out] | bad_edge[e_in])
-    ends = np.bincount(corners, (count[e_out] == 1) * 1.0 + (count[e_in] == 1), len(vertices))
+    ends = _fan_ends(corners, prv, topology, corner_ok)
     failed = np.bincount(corners, ~corner_ok, len(vertices))
     vertex_ok = (failed == 0) & (
         ((ends == 0) & (total < 3 * np.pi)) | ((ends == 2) & (total < 2 * np.pi - _ANGLE_MARGIN))
     )
     return _padded(np.where(vertex_ok[corners], corners, -1), offsets)
+
+
+def _fan_ends(
+    corners: np.ndarray, prv: np.ndarray, topology: Topology, corner_ok: np.ndarray
+) -> np.ndarray:
+    """(V,) float the open ends (boundary edges) at each vertex.
+
+    Clears ``corner_ok`` (C,) bool in place at corners on an edge with more than
+    two faces or whose two faces traverse it the same way.
+    """
+    count = topology.edge_face_count
+    ec = topology.edge_corners
+    bad = (count > 2) | ((count == 2) & (corners[ec[:, 0]] == corners[ec[:, 1]]))
+    e_out = topology.edge_of_corner
+    if bad.any():
+        corner_ok &= ~(bad[e_out] | bad[e_out[prv]])
+    if not np.any(count == 1):
+        return np.zeros(topology.num_vertices)
+    open_ends = (count[e_out] == 1) * 1.0 + (count[e_out[prv]] == 1)
+    return np.bincount(corners, open_ends, topology.num_vertices)
 
 
 def _face_shape(
@@ -255,22 +272,21 @@ def _face_shape(
     Parameters
     ----------
     turn, normal : three (C,) columns each: the corner normals ``a x b`` and the
-        unit area vector of each corner's face
+        unit direction of each corner's face
     ab : (C,) the dot products ``a . b`` of each corner's two edge vectors
 
     Returns
     -------
     cos_spread : (F,) cosine of the largest angle between a corner normal and the
-        face's area vector
-    ok : (F,) bool the face has area, every corner turns the same way as the
-        area vector (spread below pi/2) and, with five or more corners, the
-        corners wind once
+        face's direction
+    ok : (F,) bool every corner turns the same way as the face's direction
+        (spread below pi/2) and, with five or more corners, the corners wind once
     """
     length = np.sqrt(_dot(turn, turn))
     along = _dot(turn, normal)
     cos = np.divide(along, length, out=np.full(len(along), -1.0), where=length > 0)
     cos_spread = np.minimum.reduceat(cos, offsets[:-1])
-    ok = cos_spread > np.sin(_ANGLE_MARGIN)  # implies area: a zero normal gives cos 0
+    ok = cos_spread > np.sin(_ANGLE_MARGIN)  # a zero turn or direction gives cos <= 0
     sizes = np.diff(offsets)
     if np.any(sizes >= 5):  # triangles and quads whose corners all turn left wind once
         interior = np.arctan2(along, ab)
@@ -378,40 +394,40 @@ def _register(
 
     Returns
     -------
-    face : (M,) int64 the face of each entry, ascending
+    face : (M,) int32 the face of each entry, ascending
     key : (M,) int64 the cell's linear index
-    word : (M,) int64 the box within the cell: bits ``SUB k .. SUB k + SUB - 1``
+    word : (M,) int32 the box within the cell: bits ``SUB k .. SUB k + SUB - 1``
         mark the sub-cells (``_SUB`` per cell) it covers on axis ``k``, rounded
         outwards, and bit ``3 SUB + k`` says the cell is the box's first on axis ``k``
     """
     cells = span[0] * span[1] * span[2]
-    face = np.repeat(np.arange(len(cells), dtype=np.int64), cells)
-    r = np.arange(len(face), dtype=np.int64) - np.repeat(
-        grouping.sizes_to_offsets(cells)[:-1], cells
+    face = np.repeat(np.arange(len(cells), dtype=np.int32), cells)
+    r = np.arange(len(face), dtype=np.int32) - np.repeat(
+        grouping.sizes_to_offsets(cells)[:-1].astype(np.int32), cells
     )
     first = [np.floor(g).astype(np.int64) for g in g_lo]
     dims = [int((f + s).max()) for f, s in zip(first, span, strict=True)]
     key = np.zeros(len(face), dtype=np.int64)
-    word = np.zeros(len(face), dtype=np.int64)
+    word = np.zeros(len(face), dtype=np.int32)
     stride = 1
     for k in (2, 1, 0):
-        s = span[k][face]
+        s = span[k].astype(np.int32)[face]
         step = r % s
         r //= s
         cell = first[k][face] + step
         key += cell * stride
         stride *= dims[k]
-        a = np.clip(np.floor((g_lo[k][face] - cell) * _SUB).astype(np.int64), 0, _SUB - 1)
-        b = np.clip(np.floor((g_hi[k][face] - cell) * _SUB).astype(np.int64), 0, _SUB - 1)
-        word |= (((np.int64(2) << b) - 1) ^ ((np.int64(1) << a) - 1)) << (_SUB * k)
-        word |= (step == 0).astype(np.int64) << (3 * _SUB + k)
+        a = np.clip(np.floor((g_lo[k][face] - cell) * _SUB).astype(np.int32), 0, _SUB - 1)
+        b = np.clip(np.floor((g_hi[k][face] - cell) * _SUB).astype(np.int32), 0, _SUB - 1)
+        word |= (((np.int32(2) << b) - 1) ^ ((np.int32(1) << a) - 1)) << np.int32(_SUB * k)
+        word |= (step == 0).astype(np.int32) << np.int32(3 * _SUB + k)
     return face, key, word
 
 
 def _box_pairs(
     lo: list[np.ndarray], hi: list[np.ndarray]
 ) -> Iterator[tuple[np.ndarray, np.ndarray]]:
-    """Chunks of face pairs whose boxes may overlap: ``(fa, fb)`` (P,) int64, ``fa < fb``.
+    """Chunks of face pairs whose boxes may overlap: ``(fa, fb)`` (P,) int32, ``fa < fb``.
 
     Every overlapping pair is emitted exactly once, from the lowest cell both
     boxes cover: the cell that is, on every axis, the first cell of one of the
@@ -423,20 +439,25 @@ def _box_pairs(
     face, word = face[order], word[order]
     starts = np.flatnonzero(np.diff(key, prepend=-1))
     sizes = np.diff(starts, append=len(key))
-    partners = np.repeat(starts + sizes, sizes) - np.arange(len(key)) - 1
+    entry = np.arange(len(key), dtype=np.int32)
+    partners = np.repeat((starts + sizes).astype(np.int32), sizes) - entry - 1
     begin = grouping.sizes_to_offsets(partners)
     cut = np.unique(np.searchsorted(begin, np.arange(0, begin[-1], _CHUNK_PAIRS), "right") - 1)
-    lanes = [np.int64(((1 << _SUB) - 1) << (_SUB * k)) for k in range(3)]
+    home = np.int32(7 << (3 * _SUB))
+    lanes = [np.int32(((1 << _SUB) - 1) << (_SUB * k)) for k in range(3)]
     for e0, e1 in zip(cut, np.append(cut[1:], len(key)), strict=True):
         n = partners[e0:e1]
-        i = np.repeat(np.arange(e0, e1, dtype=np.int64), n)
-        j = i + 1 + np.arange(len(i), dtype=np.int64) - np.repeat(begin[e0:e1] - begin[e0], n)
+        i = np.repeat(entry[e0:e1], n)
+        # j runs from i + 1 to i + n: (pair index) - (first pair of i) + i + 1
+        j = np.arange(len(i), dtype=np.int32)
+        j += np.repeat((entry[e0:e1] + 1 - (begin[e0:e1] - begin[e0])).astype(np.int32), n)
         wi, wj = word[i], word[j]
-        both = wi & wj
-        keep = (wi | wj) >> (3 * _SUB) == 7
+        keep = ((wi | wj) & home) == home
+        wi &= wj
         for lane in lanes:
-            keep &= (both & lane) != 0
-        yield face[i[keep]], face[j[keep]]
+            keep &= (wi & lane) != 0
+        k = np.flatnonzero(keep)
+        yield face[i[k]], face[j[k]]
 
 
 def _boxes_overlap(
