@@ -56,7 +56,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app = FastAPI(
         title="procmod",
         version=modellib.__version__,
-        summary="Procedural 3D models on request, as glTF, OBJ, STL or PLY.",
+        summary="Procedural 3D models on request, as glTF, OBJ, STL, PLY or USDZ.",
         lifespan=lifespan,
     )
     app.state.settings = settings
