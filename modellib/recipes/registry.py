@@ -27,9 +27,11 @@ class UnknownRecipeError(ProcModelError, KeyError):
 
 
 class RecipeParams(BaseModel):
-    """Base of every recipe's parameters: unknown and non-finite values are rejected."""
+    """Base of every recipe's parameters: unknown, non-finite and mistyped values are rejected
+    (strict: a string or a boolean is not a number; an integer is a float).
+    """
 
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True, strict=True)
 
 
 def param(

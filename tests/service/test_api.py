@@ -307,8 +307,11 @@ async def test_unknown_recipe_is_404_json(client: httpx.AsyncClient):
     [
         ({"size": 11.0}, ["body", "size"], "less_than_equal"),
         ({"size": 0.0}, ["body", "size"], "greater_than_equal"),
-        ({"cells": "many"}, ["body", "cells"], "int_parsing"),
-        ({"cells": 2.5}, ["body", "cells"], "int_from_float"),
+        ({"cells": "many"}, ["body", "cells"], "int_type"),
+        ({"cells": 2.5}, ["body", "cells"], "int_type"),
+        ({"cells": 2.0}, ["body", "cells"], "int_type"),
+        ({"size": "1.9"}, ["body", "size"], "float_type"),
+        ({"size": True}, ["body", "size"], "float_type"),
         ({"colour": "red"}, ["body", "colour"], "extra_forbidden"),
         ([1, 2], ["body"], "model_attributes_type"),
     ],
