@@ -26,9 +26,11 @@ import asyncio
 import contextlib
 import logging
 import secrets
+import threading
 from collections.abc import Awaitable, Callable
 from typing import Any
 
+import redis
 from redis.exceptions import RedisError
 
 from modellib import export
@@ -68,10 +70,15 @@ class Flight:
     ----------
     lock_seconds : lifetime of a lock; renewed while its owner builds
     wait_seconds : longest a waiter waits for another replica before it builds itself
+    blocking : the builds block the event loop (a Celery worker builds in its own
+        thread), so a thread renews the lock meanwhile
     """
 
-    def __init__(self, store: RedisStore, lock_seconds: float, wait_seconds: float):
+    def __init__(
+        self, store: RedisStore, lock_seconds: float, wait_seconds: float, blocking: bool = False
+    ):
         self.store = store
+        self.blocking = blocking
         self.lock_ms = max(1, int(lock_seconds * 1000))
         self.wait_seconds = wait_seconds
         self._release = store.client.register_script(_RELEASE)
@@ -85,15 +92,13 @@ class Flight:
         name: str,
         build: Callable[[], Awaitable[Built]],
         recheck: Callable[[], Awaitable[Built | None]],
-        lock_ms: int | None = None,
     ) -> Built:
         """The result ``name`` (``<key>:<format>``): ``build()`` here under the lock, or
         what another replica shared (``recheck()``, which may raise its failure).
 
-        ``build`` must share its result before it returns. ``lock_ms`` overrides
-        the lock lifetime (a caller whose build blocks the loop cannot renew).
+        ``build`` must share its result before it returns.
         """
-        lock_ms = lock_ms or self.lock_ms
+        lock_ms = self.lock_ms
         token = secrets.token_hex(16)
         loop = asyncio.get_running_loop()
         deadline = loop.time() + self.wait_seconds
@@ -135,7 +140,15 @@ class Flight:
     async def _own(
         self, name: str, token: str, lock_ms: int, build: Callable[[], Awaitable[Built]]
     ) -> Built:
-        renewer = asyncio.create_task(self._keep(name, token, lock_ms))
+        if self.blocking:
+            stop = threading.Event()
+            thread = threading.Thread(
+                target=self._keep_blocking, args=(name, token, lock_ms, stop), daemon=True
+            )
+            thread.start()
+            renewer = _Stopper(stop)
+        else:
+            renewer = asyncio.create_task(self._keep(name, token, lock_ms))
         outcome = b"failed"
         try:
             built = await build()
@@ -166,6 +179,24 @@ class Flight:
             if kept == 0:
                 log.info("lock on %s lost while building; building on", name)
                 return
+
+    def _keep_blocking(self, name: str, token: str, lock_ms: int, stop: threading.Event) -> None:
+        """`_keep` for a build that blocks the loop: a thread with its own client."""
+        client = redis.Redis.from_url(
+            self.store.url,
+            socket_timeout=self.store.timeout,
+            socket_connect_timeout=self.store.timeout,
+        )
+        renew = client.register_script(_RENEW)
+        try:
+            while not stop.wait(lock_ms / 3000):
+                try:
+                    if renew(keys=[lock_key(name)], args=[token, lock_ms]) == 0:
+                        return
+                except (RedisError, OSError):
+                    continue  # the lock may expire: only an extra build
+        finally:
+            client.close()
 
     def _forget(self, name: str, future: asyncio.Future[None]) -> None:
         waiters = self._waiters.get(name)
@@ -225,6 +256,16 @@ class Flight:
                 await self._listener
 
 
+class _Stopper:
+    """`cancel` for a renewing thread, as for the renewing task."""
+
+    def __init__(self, stop: threading.Event):
+        self.stop = stop
+
+    def cancel(self) -> None:
+        self.stop.set()
+
+
 class Tiers:
     """The tiers behind the in-process LRU: local folder, Redis, then one build.
 
@@ -236,17 +277,16 @@ class Tiers:
     """
 
     def __init__(
-        self, settings: Settings, builder: Builder, index: KeyIndex, lock_ms: int | None = None
+        self, settings: Settings, builder: Builder, index: KeyIndex, blocking: bool = False
     ):
         self.builder = builder
         self.index = index
-        self.lock_ms = lock_ms
         self.local = LocalStore.open(settings)
         self.shared = RedisStore(settings) if settings.redis_url else None
         self.flight = (
             None
             if self.shared is None
-            else Flight(self.shared, settings.lock_seconds, 2 * settings.request_timeout)
+            else Flight(self.shared, settings.lock_seconds, 2 * settings.request_timeout, blocking)
         )
         self._inflight: dict[str, asyncio.Future[Built]] = {}
 
@@ -300,7 +340,7 @@ class Tiers:
                 await self.shared.put(name, made, record)
                 return made
 
-            built = await self.flight.run(name, build, lambda: self._shared(name), self.lock_ms)
+            built = await self.flight.run(name, build, lambda: self._shared(name))
         await self._keep_local(name, built, record)
         return built
 

@@ -63,7 +63,12 @@ def make_celery(settings: Settings) -> Celery:
         worker_prefetch_multiplier=1,
         task_soft_time_limit=settings.batch_time_limit,
         task_time_limit=settings.batch_time_limit + HARD_MARGIN,
-        broker_transport_options={"visibility_timeout": settings.batch_visibility},
+        broker_transport_options={
+            "visibility_timeout": settings.batch_visibility,
+            # look for a dead worker's messages every quarter of the timeout (at most 10 s)
+            "unacked_restore_interval": max(1, min(10, int(settings.batch_visibility / 4))),
+            "unacked_restore_throttle": 1,
+        },
         result_expires=settings.batch_expires,
         task_ignore_result=True,  # the batch record holds every outcome
         task_serializer="json",
@@ -84,9 +89,8 @@ class _Process:
     def __init__(self, settings: Settings):
         self.settings = settings
         self.loop = asyncio.new_event_loop()
-        builder = Builder(settings, inline=True)  # the build blocks: the lock must outlive it
-        lock_ms = int((settings.batch_time_limit + HARD_MARGIN + 5) * 1000)
-        self.tiers = Tiers(settings, builder, KeyIndex(), lock_ms=lock_ms)
+        builder = Builder(settings, inline=True)  # builds block: a thread renews their lock
+        self.tiers = Tiers(settings, builder, KeyIndex(), blocking=True)
 
 
 _PROCESS: _Process | None = None
@@ -124,6 +128,8 @@ async def _build_item(
     process: _Process, batch_id: str, index: int, name: str, canonical: dict[str, Any], fmt: str
 ) -> None:
     redis = process.tiers.shared.client
+    if await redis.sismember(batch_key(batch_id, "done"), index):
+        return  # redelivered after it finished: nothing to do
     if await redis.exists(batch_key(batch_id, "cancelled")):
         await record(process, batch_id, index, _error(index, canonical, "cancelled"), "cancelled")
         return
