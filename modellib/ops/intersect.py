@@ -48,6 +48,7 @@ The face check runs in four vectorised stages:
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Iterator
 from dataclasses import dataclass
 
@@ -62,6 +63,8 @@ DEFAULT_TOL = 1e-9
 _ANGLE_MARGIN = 1e-6
 #: At most this many raw broad-phase pairs are held at once.
 _CHUNK_PAIRS = 1 << 21
+#: At most this many triangle pairs go through the narrow phase at once.
+_CHUNK_TRIANGLE_PAIRS = 1 << 17
 #: The broad phase registers at most this many grid cells per face on average.
 _CELLS_PER_FACE = 3.0
 #: Faces' first this many corners are compared when settling certified pairs.
@@ -171,31 +174,32 @@ def self_intersections(
     vertices = np.ascontiguousarray(vertices, dtype=np.float64)
     corners = np.ascontiguousarray(corners, dtype=np.int64)
     offsets = np.ascontiguousarray(offsets, dtype=np.int64)
-    found = np.zeros((0, 2), dtype=np.int64)
     if len(offsets) < 3:
-        return found
+        return np.zeros((0, 2), dtype=np.int64)
     eps = length_tolerance(vertices, corners, tol)
     if topology is None:
         topology = Topology(len(vertices), corners, offsets)
     certified = _certified_corners(vertices, corners, offsets, topology)
     lo, hi = _face_boxes(vertices, corners, offsets, eps)
+    suspects = []
+    for fa, fb in _box_pairs(lo, hi):
+        keep = np.flatnonzero(~_share_certified(certified, fa, fb))
+        fa, fb = fa[keep], fb[keep]
+        keep = np.flatnonzero(_boxes_overlap(lo, hi, fa, fb))
+        suspects.append(np.stack([fa[keep], fb[keep]], axis=1).astype(np.int64))
+    pairs = np.concatenate(suspects) if suspects else np.zeros((0, 2), dtype=np.int64)
     tri, _ = fan_triangles(offsets)
     tri_vertex = corners[tri]
     tri_start = grouping.sizes_to_offsets(np.diff(offsets) - 2)
-    hits = []
-    for fa, fb in _box_pairs(lo, hi):
-        keep = ~_share_certified(certified, fa, fb)
-        fa, fb = fa[keep], fb[keep]
-        keep = _boxes_overlap(lo, hi, fa, fb)
-        fa, fb = fa[keep], fb[keep]
-        pair, ta, tb = _triangle_pairs(tri_start, fa, fb)
+    counts = np.diff(tri_start)
+    work = grouping.sizes_to_offsets(counts[pairs[:, 0]] * counts[pairs[:, 1]])
+    hit = np.zeros(len(pairs), dtype=bool)
+    for p0, p1 in _chunks(work, _CHUNK_TRIANGLE_PAIRS):
+        pair, ta, tb = _triangle_pairs(tri_start, pairs[p0:p1, 0], pairs[p0:p1, 1])
         meet = _triangles_intersect(vertices, tri_vertex, ta, tb, eps)
-        hit_pairs = np.unique(pair[meet])
-        hits.append(np.stack([fa[hit_pairs], fb[hit_pairs]], axis=1))
-    if hits:
-        found = np.concatenate(hits)
-    order = np.lexsort((found[:, 1], found[:, 0]))
-    return found[order]
+        hit[p0 + pair[meet]] = True
+    found = pairs[hit]
+    return found[np.lexsort((found[:, 1], found[:, 0]))]
 
 
 # ---- stage 1: certified vertices ---------------------------------------------------
@@ -442,10 +446,9 @@ def _box_pairs(
     entry = np.arange(len(key), dtype=np.int32)
     partners = np.repeat((starts + sizes).astype(np.int32), sizes) - entry - 1
     begin = grouping.sizes_to_offsets(partners)
-    cut = np.unique(np.searchsorted(begin, np.arange(0, begin[-1], _CHUNK_PAIRS), "right") - 1)
     home = np.int32(7 << (3 * _SUB))
     lanes = [np.int32(((1 << _SUB) - 1) << (_SUB * k)) for k in range(3)]
-    for e0, e1 in zip(cut, np.append(cut[1:], len(key)), strict=True):
+    for e0, e1 in _chunks(begin, _CHUNK_PAIRS):
         n = partners[e0:e1]
         i = np.repeat(entry[e0:e1], n)
         # j runs from i + 1 to i + n: (pair index) - (first pair of i) + i + 1
@@ -458,6 +461,20 @@ def _box_pairs(
             keep &= (wi & lane) != 0
         k = np.flatnonzero(keep)
         yield face[i[k]], face[j[k]]
+
+
+def _chunks(begin: np.ndarray, size: int) -> list[tuple[int, int]]:
+    """Split items ``0 .. n`` into runs ``(i0, i1)`` of about ``size`` work each.
+
+    ``begin`` (n + 1,) are the offsets of the items' work; an item with more work
+    than ``size`` is a run of its own, and items without work are skipped.
+    """
+    total = int(begin[-1])
+    if total == 0:
+        return []
+    cut = np.unique(np.searchsorted(begin, np.arange(0, total, size), "right") - 1)
+    ends = np.append(cut[1:], len(begin) - 1)
+    return list(zip(cut.tolist(), ends.tolist(), strict=True))
 
 
 def _boxes_overlap(
@@ -498,120 +515,162 @@ def _triangles_intersect(
     """(Q,) bool: triangles ``ta`` and ``tb`` meet beyond the vertices they share.
 
     ``tri_vertex`` (T, 3) holds each triangle's vertex ids; the pairs are
-    classified by how many ids they share (module docstring, stage 4).
+    classified by how many ids they share (module docstring, stage 4). The
+    narrow phase works on arrays laid out with the pair last: a triangle is
+    (3 corners, 3 coordinates, Q), a vector (3, Q).
     """
     ia, ib = tri_vertex[ta], tri_vertex[tb]
     same = ia[:, :, None] == ib[:, None, :]  # (Q, 3, 3)
     shared = same.sum(axis=(1, 2))
     out = shared == 3
+    local = np.zeros(len(tri_vertex), dtype=np.int64)  # each involved triangle's slot
+    local[ta] = 1
+    local[tb] = 1
+    tris = np.flatnonzero(local)
+    local[tris] = np.arange(len(tris))
+    la, lb = local[ta], local[tb]
+    points = np.ascontiguousarray(vertices[tri_vertex[tris]].transpose(1, 2, 0))
+    normal, height = _planes(points, eps)
     for count, test in ((2, _folded), (1, _vertex_contact), (0, _contact)):
         q = np.flatnonzero(shared == count)
         if len(q) == 0:
             continue
-        a = vertices[ia[q]]
-        b = vertices[ib[q]]
+        a, b = points[:, :, la[q]], points[:, :, lb[q]]
         if count:
             a = _rotated(a, same[q].any(axis=2), count)
             b = _rotated(b, same[q].any(axis=1), count)
-        out[q] = test(a, b, eps)
+        planes = (normal[:, la[q]], height[la[q]], normal[:, lb[q]], height[lb[q]])
+        out[q] = test(a, b, planes, eps)
     return out
 
 
+def _planes(p: np.ndarray, eps: float) -> tuple[np.ndarray, np.ndarray]:
+    """Unit normals (3, n) and smallest heights (n,) of triangles ``p`` (3, 3, n).
+
+    A degenerate triangle (height at most ``eps``) gets the normal of some plane
+    through its longest edge (any plane when it is a point), which contains it to
+    within ``eps``, so every test against that plane stays sound.
+    """
+    e = p[[1, 2, 0]] - p  # (3 edges, 3, n)
+    lengths = np.sqrt((e * e).sum(axis=1))  # (3, n)
+    longest = lengths.max(axis=0)
+    n = _cross3(e[0], -e[2])
+    area2 = np.sqrt((n * n).sum(axis=0))
+    height = np.divide(area2, longest, out=np.zeros_like(area2), where=longest > 0)
+    flat = np.flatnonzero(height <= eps)
+    if len(flat):
+        s = e[np.argmax(lengths[:, flat], axis=0), :, flat].T  # (3, k) longest edges
+        axis = np.eye(3)[:, np.argmin(np.abs(s), axis=0)]
+        fallback = _cross3(s, axis)
+        fallback[2, np.all(fallback == 0, axis=0)] = 1.0
+        n[:, flat] = fallback
+    return _unit3(n), height
+
+
 def _rotated(p: np.ndarray, shared: np.ndarray, count: int) -> np.ndarray:
-    """Rotate triangles ``p`` (Q, 3, 3) without changing their orientation.
+    """Rotate triangles ``p`` (3, 3, Q) without changing their orientation.
 
     With one ``shared`` (Q, 3) vertex it moves to slot 0; with two, the
     unshared vertex moves to slot 2.
     """
     start = np.argmax(shared, axis=1) if count == 1 else (np.argmin(shared, axis=1) + 1) % 3
-    take = (start[:, None] + np.arange(3)) % 3
-    return np.take_along_axis(p, take[:, :, None], axis=1)
+    take = (start + np.arange(3)[:, None]) % 3  # (3, Q)
+    return np.take_along_axis(p, take[:, None, :], axis=0)
 
 
-def _folded(a: np.ndarray, b: np.ndarray, eps: float) -> np.ndarray:
-    """Triangles sharing edge ``a[:, 0] a[:, 1]`` (opposite vertices ``a[:, 2]``,
-    ``b[:, 2]``) meet beyond it iff folded flat: one opposite vertex is within
-    ``eps`` of the other triangle's plane, and ``b[:, 2]`` lies over ``eps`` from
-    the edge on the side of ``a[:, 2]``."""
-    p, c, d = a[:, 0], a[:, 2], b[:, 2]
-    edge = a[:, 1] - p
-    d_off = np.abs(np.einsum("ij,ij->i", _normals(a, eps), d - p))
-    c_off = np.abs(np.einsum("ij,ij->i", _normals(b, eps), c - b[:, 0]))
-    side = _unit_rows(np.cross(edge, np.cross(edge, c - p)))  # in a's plane, away from c
-    beyond = -np.einsum("ij,ij->i", side, d - p) > eps
+def _folded(a: np.ndarray, b: np.ndarray, planes: tuple, eps: float) -> np.ndarray:
+    """Triangles sharing edge ``a[0] a[1]`` (opposite vertices ``a[2]``, ``b[2]``) meet
+    beyond it iff folded flat: one opposite vertex is within ``eps`` of the other
+    triangle's plane, and ``b[2]`` lies over ``eps`` from the edge on the side of
+    ``a[2]``."""
+    na, _, nb, _ = planes
+    p, c, d = a[0], a[2], b[2]
+    edge = a[1] - p
+    d_off = np.abs(_dot3(na, d - p))
+    c_off = np.abs(_dot3(nb, c - b[0]))
+    side = _unit3(_cross3(edge, _cross3(edge, c - p)))  # in a's plane, away from c
+    beyond = -_dot3(side, d - p) > eps
     return ((d_off <= eps) | (c_off <= eps)) & beyond
 
 
-def _vertex_contact(a: np.ndarray, b: np.ndarray, eps: float) -> np.ndarray:
-    """Triangles sharing vertex ``a[:, 0] == b[:, 0]`` meet beyond it iff the edge
-    opposite it in one meets the other triangle."""
-    return _segment_meets(a[:, 1], a[:, 2], b, eps) | _segment_meets(b[:, 1], b[:, 2], a, eps)
-
-
-def _segment_meets(p: np.ndarray, q: np.ndarray, tri: np.ndarray, eps: float) -> np.ndarray:
-    """(Q,) bool: segment ``p q`` (Q, 3) meets triangle ``tri`` (Q, 3, 3) within ``eps``."""
-    n = _normals(tri, eps)
-    dp = _snap(np.einsum("ij,ij->i", n, p - tri[:, 0]), eps)
-    dq = _snap(np.einsum("ij,ij->i", n, q - tri[:, 0]), eps)
-    out = dp * dq <= 0
-    k = np.flatnonzero(out)
-    dp, dq, p, q = dp[k], dq[k], p[k], q[k]
-    t = np.divide(dp, dp - dq, out=np.zeros_like(dp), where=dp != dq)
-    x = p + (q - p) * t[:, None]
-    both = (dp == 0) & (dq == 0)
-    shape = np.stack([np.where(both[:, None], p, x), np.where(both[:, None], q, x), x], axis=1)
-    out[k] = ~_separated(n[k], shape, tri[k], eps)
+def _vertex_contact(a: np.ndarray, b: np.ndarray, planes: tuple, eps: float) -> np.ndarray:
+    """Triangles sharing vertex ``a[0] == b[0]`` meet beyond it iff the edge opposite
+    it in one meets the other triangle."""
+    na, _, nb, _ = planes
+    out = _segment_meets(a[1], a[2], b, nb, eps)
+    rest = np.flatnonzero(~out)
+    out[rest] = _segment_meets(b[1][:, rest], b[2][:, rest], a[:, :, rest], na[:, rest], eps)
     return out
 
 
-def _contact(a: np.ndarray, b: np.ndarray, eps: float) -> np.ndarray:
-    """(Q,) bool: triangles ``a`` and ``b`` (Q, 3, 3), sharing no vertex, meet within ``eps``.
+def _segment_meets(
+    p: np.ndarray, q: np.ndarray, tri: np.ndarray, n: np.ndarray, eps: float
+) -> np.ndarray:
+    """(Q,) bool: segment ``p q`` (3, Q) meets triangle ``tri`` (3, 3, Q) of unit normal
+    ``n`` (3, Q) within ``eps``: its section by the plane (nothing, a point, or the
+    segment itself when within ``eps`` of the plane) against the triangle in it."""
+    dp = _snap(_dot3(n, p - tri[0]), eps)
+    dq = _snap(_dot3(n, q - tri[0]), eps)
+    out = dp * dq <= 0
+    k = np.flatnonzero(out)
+    dp, dq, p, q = dp[k], dq[k], p[:, k], q[:, k]
+    t = np.divide(dp, dp - dq, out=np.zeros_like(dp), where=dp != dq)
+    x = p + (q - p) * t
+    both = (dp == 0) & (dq == 0)
+    shape = np.stack([np.where(both, p, x), np.where(both, q, x), x])
+    out[k] = ~_separated(n[:, k], shape, tri[:, :, k], eps)
+    return out
+
+
+def _contact(a: np.ndarray, b: np.ndarray, planes: tuple, eps: float) -> np.ndarray:
+    """(Q,) bool: triangles ``a`` and ``b`` (3, 3, Q), sharing no vertex, meet within ``eps``.
 
     Möller's plane rejections, then ``a``'s section by ``b``'s plane against ``b``
     in that plane; ``b`` is made the better-shaped triangle of the two first.
     """
-    swap = _height(a) > _height(b)
-    a, b = np.where(swap[:, None, None], b, a), np.where(swap[:, None, None], a, b)
-    nb = _normals(b, eps)
-    du = _snap(np.einsum("ij,ikj->ik", nb, a - b[:, :1]), eps)
+    na, ha, nb, hb = planes
+    swap = ha > hb
+    a, b = np.where(swap, b, a), np.where(swap, a, b)
+    na, nb = np.where(swap, nb, na), np.where(swap, na, nb)
+    du = _snap(np.stack([_dot3(nb, a[k] - b[0]) for k in range(3)]), eps)  # (3, Q)
     out = ~_one_side(du)
-    na = _normals(a[out], eps)
-    dv = _snap(np.einsum("ij,ikj->ik", na, b[out] - a[out][:, :1]), eps)
-    out[out] = ~_one_side(dv)
     k = np.flatnonzero(out)
-    section = _section(a[k], du[k])
-    out[k] = ~_separated(nb[k], section, b[k], eps)
+    dv = _snap(np.stack([_dot3(na[:, k], b[j][:, k] - a[0][:, k]) for j in range(3)]), eps)
+    out[k] = ~_one_side(dv)
+    k = np.flatnonzero(out)
+    section = _section(a[:, :, k], du[:, k])
+    out[k] = ~_separated(nb[:, k], section, b[:, :, k], eps)
     return out
 
 
 def _section(p: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """Triangles ``p`` (Q, 3, 3) cut by a plane, from signed distances ``d`` (Q, 3).
+    """Triangles ``p`` (3, 3, Q) cut by a plane, from signed distances ``d`` (3, Q).
 
-    No triangle lies strictly on one side. Returns (Q, 3, 3): the triangle itself
+    No triangle lies strictly on one side. Returns (3, 3, Q): the triangle itself
     where all ``d`` are 0, else the section segment ``(x, y, y)``. Möller's
     isolated vertex ``i`` is one whose sign differs from both others' (or a vertex
     on the plane when none does); the ends are on its edges to the other two.
     """
     s = np.sign(d)
-    other1, other2 = np.roll(s, -1, axis=1), np.roll(s, -2, axis=1)
-    lone = (s != 0) & (other1 != s) & (other2 != s)
-    i = np.where(lone.any(axis=1), np.argmax(lone, axis=1), np.argmax(s == 0, axis=1))
-    rows = np.arange(len(p))
+    lone = (s != 0) & (np.roll(s, -1, axis=0) != s) & (np.roll(s, -2, axis=0) != s)
+    i = np.where(lone.any(axis=0), np.argmax(lone, axis=0), np.argmax(s == 0, axis=0))
+    cols = np.arange(d.shape[1])
+    pi, di = p[i, :, cols].T, d[i, cols]
     ends = []
     for step in (1, 2):
         j = (i + step) % 3
-        di, dj = d[rows, i], d[rows, j]
+        dj = d[j, cols]
         t = np.divide(di, di - dj, out=np.zeros_like(di), where=di != dj)
-        ends.append(p[rows, i] + (p[rows, j] - p[rows, i]) * t[:, None])
-    flat = np.all(s == 0, axis=1)
-    out = np.stack([ends[0], ends[1], ends[1]], axis=1)
-    out[flat] = p[flat]
+        ends.append(pi + (p[j, :, cols].T - pi) * t)
+    out = np.stack([ends[0], ends[1], ends[1]])
+    flat = np.all(s == 0, axis=0)
+    out[:, :, flat] = p[:, :, flat]
     return out
 
 
 def _one_side(d: np.ndarray) -> np.ndarray:
-    """(Q,) bool: the snapped distances ``d`` (Q, 3) are all positive or all negative."""
-    return np.all(d > 0, axis=1) | np.all(d < 0, axis=1)
+    """(Q,) bool: the snapped distances ``d`` (3, Q) are all positive or all negative."""
+    return np.all(d > 0, axis=0) | np.all(d < 0, axis=0)
 
 
 def _snap(d: np.ndarray, eps: float) -> np.ndarray:
@@ -619,56 +678,52 @@ def _snap(d: np.ndarray, eps: float) -> np.ndarray:
     return np.where(np.abs(d) <= eps, 0.0, d)
 
 
-def _height(p: np.ndarray) -> np.ndarray:
-    """(Q,) the smallest heights of triangles ``p`` (Q, 3, 3): twice the area / longest edge."""
-    e = p[:, [1, 2, 0]] - p
-    longest = np.linalg.norm(e, axis=2).max(axis=1)
-    area2 = np.linalg.norm(np.cross(e[:, 0], -e[:, 2]), axis=1)
-    return np.divide(area2, longest, out=np.zeros_like(area2), where=longest > 0)
+def _dot3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise dot product of vectors (3, Q)."""
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-def _normals(p: np.ndarray, eps: float) -> np.ndarray:
-    """(Q, 3) unit normals of triangles ``p`` (Q, 3, 3).
-
-    A degenerate triangle (height at most ``eps``) gets the normal of some plane
-    through its longest edge (any plane when it is a point), which contains it to
-    within ``eps``, so every test against that plane stays sound.
-    """
-    e = p[:, [1, 2, 0]] - p
-    n = np.cross(e[:, 0], -e[:, 2])
-    lengths = np.linalg.norm(e, axis=2)
-    longest = lengths.max(axis=1)
-    flat = np.linalg.norm(n, axis=1) <= eps * longest
-    if flat.any():
-        s = e[flat, np.argmax(lengths[flat], axis=1)]
-        axis = np.eye(3)[np.argmin(np.abs(s), axis=1)]
-        fallback = np.cross(s, axis)
-        fallback[np.linalg.norm(fallback, axis=1) == 0] = (0.0, 0.0, 1.0)
-        n[flat] = fallback
-    return _unit_rows(n)
+def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product of vectors (3, Q)."""
+    return np.stack(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
 
 
-def _unit_rows(v: np.ndarray) -> np.ndarray:
-    """Rows of ``v`` (Q, 3) scaled to unit length; zero rows stay zero."""
-    length = np.linalg.norm(v, axis=1, keepdims=True)
-    return np.divide(v, length, out=np.zeros_like(v), where=length > 0)
+def _unit3(v: np.ndarray) -> np.ndarray:
+    """Vectors (3, Q) scaled to unit length; zero vectors stay zero."""
+    length = np.sqrt(_dot3(v, v))
+    return v * np.divide(1.0, length, out=np.zeros_like(length), where=length > 0)
 
 
 def _separated(n: np.ndarray, s: np.ndarray, t: np.ndarray, eps: float) -> np.ndarray:
-    """(Q,) bool: shapes ``s`` and ``t`` (Q, 3, 3), both in the plane of normal ``n``, are
-    over ``eps`` apart along some axis.
+    """(Q,) bool: shapes ``s`` and ``t`` (3, 3, Q), both in the plane of unit normal ``n``
+    (3, Q), are over ``eps`` apart along some axis.
 
-    The axes are each edge's direction and its normal in the plane (the separating
-    axes of two convex polygons, degenerate ones included). Coordinates are taken
-    relative to ``t[:, 0]`` to keep the round-off relative to the shapes' size.
+    The axes are each edge's in-plane normal and its direction (the separating
+    axes of two convex polygons, degenerate ones included), ``t``'s edges first;
+    pairs drop out as soon as one axis separates them. Coordinates are taken
+    relative to ``t[0]`` to keep the round-off relative to the shapes' size.
     """
-    s = s - t[:, :1]
-    t = t - t[:, :1]
-    edges = np.concatenate([s[:, [1, 2, 0]] - s, t[:, [1, 2, 0]] - t], axis=1)  # (Q, 6, 3)
-    axes = np.concatenate([edges, np.cross(n[:, None, :], edges)], axis=1)  # (Q, 12, 3)
-    length = np.linalg.norm(axes, axis=2, keepdims=True)
-    axes = np.divide(axes, length, out=np.zeros_like(axes), where=length > 0)
-    ps = np.einsum("qak,qpk->qap", axes, s)
-    pt = np.einsum("qak,qpk->qap", axes, t)
-    gap = np.maximum(pt.min(axis=2) - ps.max(axis=2), ps.min(axis=2) - pt.max(axis=2))
-    return np.any(gap > eps, axis=1)
+    s = s - t[0]
+    t = t - t[0]
+    sep = np.zeros(s.shape[2], dtype=bool)
+    live = np.arange(s.shape[2])
+    for which, k, normal in itertools.product((1, 0), range(3), (True, False)):
+        shape = t if which else s
+        edge = shape[(k + 1) % 3] - shape[k]
+        u = _unit3(_cross3(n, edge) if normal else edge)
+        ps = [_dot3(u, s[m]) for m in range(3)]
+        pt = [_dot3(u, t[m]) for m in range(3)]
+        gap = np.maximum(
+            np.minimum(np.minimum(pt[0], pt[1]), pt[2])
+            - np.maximum(np.maximum(ps[0], ps[1]), ps[2]),
+            np.minimum(np.minimum(ps[0], ps[1]), ps[2])
+            - np.maximum(np.maximum(pt[0], pt[1]), pt[2]),
+        )
+        hit = gap > eps
+        if hit.any():
+            sep[live[hit]] = True
+            keep = ~hit
+            live, s, t, n = live[keep], s[:, :, keep], t[:, :, keep], n[:, keep]
+    return sep
