@@ -23,8 +23,19 @@ AREAS = [
     ("Recipes", "bench.bench_recipes"),
     ("glTF export", "bench.bench_export"),
     ("Service", "bench.bench_service"),
+    ("Scale-out", "bench.bench_scaleout"),
 ]
-PACKAGES = ["numpy", "scipy", "trimesh", "pygltflib", "fastapi", "uvicorn", "pydantic"]
+PACKAGES = [
+    "numpy",
+    "scipy",
+    "trimesh",
+    "pygltflib",
+    "fastapi",
+    "uvicorn",
+    "pydantic",
+    "redis",
+    "celery",
+]
 REPORT = Path(__file__).with_name("REPORT.md")
 #: Heading of the report's hand-written tail (one-off measurements behind design
 #: choices); a new run keeps it as it stands.
