@@ -10,9 +10,10 @@ Luggage's leg length.
 from __future__ import annotations
 
 import dataclasses
+from typing import Annotated
 
 import numpy as np
-from pydantic import model_validator
+from pydantic import Field, model_validator
 
 from ..curves import Bezier
 from ..errors import ParameterError
@@ -44,7 +45,7 @@ class LuggageParams(RecipeParams):
     lid_open_angle: float = param(
         0.0, ge=0.0, le=110.0, description="Lid opening about the rear hinge", unit="°", step=1.0
     )
-    num_legs: int = param(
+    num_legs: Annotated[int, Field(multiple_of=2)] = param(
         8, ge=2, le=64, description="Number of legs (even: two rows)", unit="legs", step=2
     )
     leg_length: float = fields.metres(0.25, 0.05, 1.0, "Leg length, hip to floor")
@@ -52,8 +53,6 @@ class LuggageParams(RecipeParams):
 
     @model_validator(mode="after")
     def _check(self) -> LuggageParams:
-        if self.num_legs % 2:
-            raise ParameterError("num_legs", "must be even (the legs stand in two rows)")
         if 2 * self.wall_thickness >= 0.5 * min(self.length, self.depth):
             raise ParameterError("wall_thickness", "the walls would leave no room inside the trunk")
         if self.wall_thickness >= 0.5 * self.height:

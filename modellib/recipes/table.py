@@ -22,7 +22,7 @@ class TableParams(RecipeParams):
     height: float = fields.metres(0.75, 0.5, 1.1, "Height of the top surface")
     top_thickness: float = fields.metres(0.04, 0.015, 0.1, "Thickness of the top", step=0.005)
     leg_thickness: float = fields.leg_thickness(0.06, 0.15)
-    leg_inset: float = fields.leg_inset(0.05, 0.45, slab="top")
+    leg_inset: float = fields.leg_inset(0.05, 0.38, slab="top")  # fits the 0.9 m default width
     leg_segments: int = fields.leg_segments()
 
     @model_validator(mode="after")

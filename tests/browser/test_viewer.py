@@ -265,10 +265,10 @@ def test_clicking_the_model_picks_the_part_under_the_pointer(page, server, scree
 
 def test_an_invalid_combination_shows_the_error_at_its_control(page, server, console, screenshot):
     console.allow_failed_loads()
-    assert open_viewer(page, viewer_url(server, "table")) == "ready"
+    assert open_viewer(page, viewer_url(server, "table", width=0.5)) == "ready"
     good = state(page)["shown"]
 
-    type_value(page, "leg_inset", 0.45)  # 2 × (0.45 + 0.06) m ≥ the 0.9 m width
+    type_value(page, "leg_inset", 0.2)  # 2 × (0.2 + 0.06) m ≥ the 0.5 m width
     assert settled(page) == "error"
     error = page.locator("[data-error-for=leg_inset]")
     expect(error).to_be_visible()
