@@ -16,6 +16,7 @@ from pxr import Usd, UsdGeom
 
 from modellib import recipes
 from modellib.export import FORMATS
+from modellib.export.usd import usdz_problems
 from modellib.recipes import canonical_params, model_key
 
 pytestmark = pytest.mark.anyio
@@ -192,8 +193,9 @@ async def test_each_format_has_its_media_type_and_geometry(
     assert response.headers["etag"].endswith(f'.{ext}"')
     triangles = 2 * 6 * 2**2  # the 2-cell crate's quads, triangulated
     assert int(response.headers["x-triangle-count"]) == triangles
-    if name == "usdz":  # trimesh reads no USD: ask USD
+    if name == "usdz":  # trimesh reads no USD: ask USD, and its validators
         assert usdz_triangles(response.content, tmp_path) == triangles
+        assert [p for p in usdz_problems(response.content) if p[0] == "error"] == []
     else:
         loaded = trimesh.load(io.BytesIO(response.content), file_type=ext, force="mesh")
         assert len(loaded.faces) == triangles
