@@ -40,7 +40,7 @@ from .builds import Built
 from .config import Settings
 from .errors import RejectedParamsError, blamed_loc
 from .flight import Tiers
-from .worker import QUEUE, batch_key
+from .worker import QUEUE, TASK, batch_key, make_celery
 
 log = logging.getLogger(__name__)
 State = Literal["queued", "running", "done", "failed", "cancelled"]
@@ -211,9 +211,7 @@ class Batches:
         self._slot = asyncio.Semaphore(1)  # one local item at a time: requests keep the pool
         self._celery = None
         if tiers.shared is not None:
-            from .worker import app  # the Celery app (its settings are the process's own)
-
-            self._celery = app
+            self._celery = make_celery(settings)
 
     # -- submitting --------------------------------------------------------------------------
 
@@ -263,8 +261,6 @@ class Batches:
         )
 
     def _send(self, batch_id: str, batch: Plan) -> None:
-        from .worker import TASK
-
         with self._celery.producer_or_acquire() as producer:
             for index, canonical in enumerate(batch.items):
                 self._celery.send_task(

@@ -178,7 +178,18 @@ async def record(
         metrics.BATCH_ITEMS.labels(outcome).inc()
 
 
-app = make_celery(get_settings())
+def __getattr__(name: str) -> Celery:
+    """``app`` (what ``celery -A service.worker`` looks up), made from the environment on
+    first use, so that importing this module configures nothing."""
+    if name in ("app", "celery"):
+        global _APP
+        if _APP is None:
+            _APP = make_celery(get_settings())
+        return _APP
+    raise AttributeError(name)
+
+
+_APP: Celery | None = None
 
 
 def main(concurrency: int | None = None, loglevel: str = "INFO") -> None:
@@ -194,4 +205,4 @@ def main(concurrency: int | None = None, loglevel: str = "INFO") -> None:
         f"--queues={QUEUE}",
         f"--hostname=procmod-{int(time.time() * 1000) % 10**9}@%h",
     ]
-    app.worker_main(argv)
+    __getattr__("app").worker_main(argv)
