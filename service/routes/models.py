@@ -10,9 +10,9 @@ version and the canonical parameters, enough to reopen it (the viewer's
 ``?key=`` links do).
 """
 
-from typing import Any
+from typing import Annotated, Any
 
-from fastapi import APIRouter, HTTPException, Request, Response
+from fastapi import APIRouter, HTTPException, Path, Request, Response
 from pydantic import BaseModel
 
 from ..deps import service
@@ -20,6 +20,13 @@ from ..errors import ERRORS
 from ..responses import BY_EXTENSION, CACHE_IMMUTABLE, MODEL_RESPONSES, without_body
 
 router = APIRouter(prefix="/api/models", tags=["models"])
+
+Key = Annotated[str, Path(description="content key, from a build's Content-Location")]
+#: A plain string, not the `ModelFormat` enum: an unknown extension is a 404 (no such
+#: resource), not a 422.
+Extension = Annotated[
+    str, Path(description=f"a format's file extension: {', '.join(BY_EXTENSION)}")
+]
 
 
 class ModelSource(BaseModel):
@@ -36,7 +43,7 @@ def _unknown(key: str, ext: str) -> HTTPException:
 
 
 @router.get("/{key}.json", operation_id="get_model_source", responses={404: ERRORS[404]})
-async def get_model_source(key: str, request: Request) -> ModelSource:
+async def get_model_source(key: Key, request: Request) -> ModelSource:
     """The recipe, recipe version and canonical parameters behind content key ``key``."""
     found = await service(request).find(key)
     if found is None:
@@ -66,7 +73,7 @@ _ERRORS = {status: ERRORS[status] for status in (404, 503)}
     response_class=Response,
     responses={**MODEL_RESPONSES, **_ERRORS},
 )
-async def get_model(key: str, ext: str, request: Request) -> Response:
+async def get_model(key: Key, ext: Extension, request: Request) -> Response:
     """The model with content key ``key``, encoded as extension ``ext`` (glb, gltf, obj, ...)."""
     return await _model(key, ext, request)
 
@@ -80,6 +87,6 @@ async def get_model(key: str, ext: str, request: Request) -> Response:
         **_ERRORS,
     },
 )
-async def head_model(key: str, ext: str, request: Request) -> Response:
+async def head_model(key: Key, ext: Extension, request: Request) -> Response:
     """The headers ``GET`` would answer (length, ETag, counts), without the body."""
     return without_body(await _model(key, ext, request))
