@@ -6,6 +6,8 @@ one stops Redis and starts it again.
 """
 
 import asyncio
+import subprocess
+import sys
 import time
 import uuid
 
@@ -90,6 +92,21 @@ def test_a_batch_of_12_finishes_on_the_worker_and_each_result_is_on_both_replica
         bodies = {httpx.get(f"{r.base}{item['url']}", timeout=30).content for r in cluster.replicas}
         assert len(bodies) == 1 and len(next(iter(bodies))) > 1000
     assert cluster.builds() == before, "both replicas answered every result from Redis"
+
+
+def test_procmod_batch_shows_progress_and_saves_every_model(cluster: Cluster, tmp_path):
+    low = fresh_height()
+    command = [
+        sys.executable, "-c", "from service.cli import main; raise SystemExit(main())",
+        "batch", "human", "--vary", f"height={low}:{low + 0.1}", "--count", "4", "--seed", "7",
+        "--server", cluster.b.base, "-o", str(tmp_path / "out"), "--poll", "0.1",
+    ]  # fmt: skip
+    run = subprocess.run(command, capture_output=True, text=True, timeout=BATCH_SECONDS)
+    assert run.returncode == 0, run.stderr
+    assert "[##############################] 4/4 done" in run.stderr
+    saved = sorted((tmp_path / "out").iterdir())
+    assert [path.name[:5] for path in saved] == ["00000", "00001", "00002", "00003"]
+    assert all(path.suffix == ".glb" and path.read_bytes()[:4] == b"glTF" for path in saved)
 
 
 def test_a_worker_killed_mid_batch_loses_no_item(cluster: Cluster):
