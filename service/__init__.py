@@ -8,7 +8,12 @@ Start it with ``procmod serve`` or ``python -m service``; the app comes from
 - ``routes``, ``fastpath``: parse requests (typed routes; cache-hit middleware)
 - ``deps``: what routes take from a request (the service, the format)
 - ``responses``: the HTTP side, `ModelService` (the one hit path, 304s, cached entries)
+- ``batches``: batch jobs, API side (plans, Celery or the local pool, status)
+- ``worker``: the Celery app and its task, and the batch record it writes
+- ``flight``: `Tiers` (what a memory miss goes through) and the cross-replica `Flight`
+- ``store``: the local folder and Redis tiers, their records, the circuit breaker
 - ``builds``: the build side, `Builder` (face budget, worker pool) and `build_model`
 - ``cache``, ``config``, ``errors``, ``limits``: the byte LRU, settings, exceptions and
   their answers, request-size and media-type limits
+- ``metrics``: the Prometheus figures every layer counts into
 """
