@@ -23,7 +23,9 @@ class Settings(BaseSettings):
 
     host: str = Field("127.0.0.1", description="interface uvicorn binds")
     port: int = Field(8000, ge=0, le=65535, description="TCP port")
-    workers: int = Field(1, ge=1, description="uvicorn worker processes (each has its own cache)")
+    workers: int = Field(
+        1, ge=1, description="uvicorn worker processes (own memory caches, one persistent store)"
+    )
     cache_bytes: int = Field(
         256 * 2**20, ge=0, description="bytes of encoded models kept in the in-process LRU"
     )

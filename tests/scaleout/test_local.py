@@ -2,11 +2,16 @@
 persistent store, batches on the local pool, /metrics and the store's pieces."""
 
 import asyncio
+import os
 import re
+import signal
+import subprocess
+import sys
 import time
 
 import httpx
 import pytest
+from cluster import free_port, wait_until
 from fastapi import FastAPI
 
 from service.app import create_app
@@ -185,3 +190,30 @@ def test_the_breaker_opens_on_a_timeout_and_lets_one_trial_through(monkeypatch):
     assert breaker.allow() and not breaker.allow(), "one trial at a time"
     breaker.success()
     assert breaker.closed and breaker.allow()
+
+
+def test_uvicorn_workers_share_the_store_and_merge_their_metrics(tmp_path):
+    """``--workers 2``: each answers the other's content addresses (the persistent store),
+    and /metrics from either counts the builds of both (multiprocess mode)."""
+    port = free_port()
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("PROCMOD_", "PROMETHEUS"))}
+    env |= {"PROCMOD_DATA_DIR": str(tmp_path / "data"), "PROCMOD_BUILD_POOL": "thread"}
+    command = [sys.executable, "-m", "service", "--port", str(port), "--workers", "2"]
+    proc = subprocess.Popen(command, env=env, stderr=subprocess.DEVNULL, start_new_session=True)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        wait_until(lambda: httpx.get(f"{base}/healthz", timeout=1).status_code == 200, 60, "up")
+        built = [
+            httpx.post(f"{base}/api/recipes/table/model", json={"height": 0.6 + i / 100})
+            for i in range(10)
+        ]
+        assert all(reply.status_code == 200 for reply in built)
+        for reply in built:
+            for _ in range(5):  # a new connection each time: either worker may answer
+                again = httpx.get(base + reply.headers["content-location"], timeout=30)
+                assert again.status_code == 200 and again.content == reply.content
+        text = httpx.get(f"{base}/metrics", timeout=5).text
+        assert builds(text, "table") == 10
+    finally:
+        os.killpg(proc.pid, signal.SIGTERM)
+        proc.wait(timeout=30)
