@@ -10,7 +10,7 @@ The face check runs in four vectorised stages:
 
 1. **Certified vertices.** At a vertex ``v`` whose faces form one
    consistently oriented fan (closed, or one open chain), pick the direction
-   ``d`` = the sum of those faces' area vectors. When every face of the fan
+   ``d`` = the sum of its corners' turn vectors. When every face of the fan
    projects along ``d`` to a convex polygon of positive orientation and the
    projected corner angles at ``v`` sum to one turn (closed fan, below 3π since
    the sum is a multiple of 2π) or to less than one turn (open chain), the
@@ -176,11 +176,15 @@ def self_intersections(
     offsets = np.ascontiguousarray(offsets, dtype=np.int64)
     if len(offsets) < 3:
         return np.zeros((0, 2), dtype=np.int64)
-    eps = length_tolerance(vertices, corners, tol)
+    here = [np.ascontiguousarray(vertices[:, k])[corners] for k in range(3)]  # corner positions
+    lo, hi = _face_boxes(here, offsets)
+    eps = float(tol * np.linalg.norm([b.max() - a.min() for a, b in zip(lo, hi, strict=True)]))
+    for k in range(3):
+        lo[k] -= eps
+        hi[k] += eps
     if topology is None:
         topology = Topology(len(vertices), corners, offsets)
-    certified = _certified_corners(vertices, corners, offsets, topology)
-    lo, hi = _face_boxes(vertices, corners, offsets, eps)
+    certified = _certified_corners(here, corners, offsets, topology)
     suspects = []
     for fa, fb in _box_pairs(lo, hi):
         keep = np.flatnonzero(~_share_certified(certified, fa, fb))
@@ -206,9 +210,11 @@ def self_intersections(
 
 
 def _certified_corners(
-    vertices: np.ndarray, corners: np.ndarray, offsets: np.ndarray, topology: Topology
+    here: list[np.ndarray], corners: np.ndarray, offsets: np.ndarray, topology: Topology
 ) -> np.ndarray:
     """The certified vertex at each face's first corners.
+
+    ``here`` holds the corners' positions, three (C,) columns.
 
     Returns
     -------
@@ -216,32 +222,33 @@ def _certified_corners(
     vertex of every face's corner ``i`` where that vertex is certified (module
     docstring, stage 1), else -1 (also where a face has no corner ``i``).
     """
+    nv = topology.num_vertices
+    sizes = np.diff(offsets)
     nxt = topology.next_corner
-    prv = np.empty_like(nxt)
-    prv[nxt] = np.arange(len(nxt), dtype=np.int64)
-    here = [np.ascontiguousarray(vertices[:, k])[corners] for k in range(3)]
+    prv = np.arange(-1, len(nxt) - 1, dtype=np.int64)
+    prv[offsets[:-1]] = offsets[1:] - 1
     a = [h[nxt] - h for h in here]  # to the next corner
     b = [h[prv] - h for h in here]  # to the previous corner
-    del here
     turn = _cross(a, b)  # along the face normal at a convex corner
     ab = _dot(a, b)
-    face = topology.face_of_corner
     # a face's direction: the sum of its corners' turn vectors
-    normal = [n[face] for n in _unit([grouping.segment_sum(t, offsets) for t in turn])]
+    normal = [np.repeat(n, sizes) for n in _unit([grouping.segment_sum(t, offsets) for t in turn])]
     cos_spread, face_ok = _face_shape(turn, normal, ab, offsets)
     # a vertex's direction: the sum of its corners' turn vectors
-    d = [n[corners] for n in _unit([np.bincount(corners, t, len(vertices)) for t in turn])]
+    d = [n[corners] for n in _unit([np.bincount(corners, t, nv) for t in turn])]
     cos_tilt = _dot(normal, d)
     del normal
     sin_spread = np.sqrt(np.maximum(1 - cos_spread * cos_spread, 0))
     sin_tilt = np.sqrt(np.maximum(1 - cos_tilt * cos_tilt, 0))
     # spread + tilt < pi/2 - margin, as cos(spread + tilt) > sin(margin)
-    corner_ok = face_ok[face] & (cos_tilt > 0)
-    corner_ok &= cos_spread[face] * cos_tilt - sin_spread[face] * sin_tilt > np.sin(_ANGLE_MARGIN)
+    corner_ok = np.repeat(face_ok, sizes) & (cos_tilt > 0)
+    corner_ok &= np.repeat(cos_spread, sizes) * cos_tilt - np.repeat(
+        sin_spread, sizes
+    ) * sin_tilt > np.sin(_ANGLE_MARGIN)
     theta = np.arctan2(_dot(turn, d), ab - _dot(a, d) * _dot(b, d))  # projected corner angle
-    total = np.bincount(corners, theta, len(vertices))
+    total = np.bincount(corners, theta, nv)
     ends = _fan_ends(corners, prv, topology, corner_ok)
-    failed = np.bincount(corners, ~corner_ok, len(vertices))
+    failed = np.bincount(corners, ~corner_ok, nv)
     vertex_ok = (failed == 0) & (
         ((ends == 0) & (total < 3 * np.pi)) | ((ends == 2) & (total < 2 * np.pi - _ANGLE_MARGIN))
     )
@@ -315,6 +322,7 @@ def _padded(values: np.ndarray, offsets: np.ndarray) -> np.ndarray:
 
 def _share_certified(certified: np.ndarray, fa: np.ndarray, fb: np.ndarray) -> np.ndarray:
     """(P,) bool: faces ``fa`` and ``fb`` share a certified vertex (rows of `_padded`)."""
+    fa, fb = fa.astype(np.intp), fb.astype(np.intp)
     a = [row[fa] for row in certified]
     b = [row[fb] for row in certified]
     for col in b:
@@ -350,14 +358,12 @@ def _unit(v: list[np.ndarray]) -> list[np.ndarray]:
 
 
 def _face_boxes(
-    vertices: np.ndarray, corners: np.ndarray, offsets: np.ndarray, eps: float
+    here: list[np.ndarray], offsets: np.ndarray
 ) -> tuple[list[np.ndarray], list[np.ndarray]]:
-    """Per-face bounding boxes grown by ``eps``: ``(lo, hi)``, three (F,) columns each."""
-    lo, hi = [], []
-    for k in range(3):
-        p = np.ascontiguousarray(vertices[:, k])[corners]
-        lo.append(np.minimum.reduceat(p, offsets[:-1]) - eps)
-        hi.append(np.maximum.reduceat(p, offsets[:-1]) + eps)
+    """Per-face bounding boxes ``(lo, hi)``, three (F,) columns each, from the corner
+    positions ``here`` (three (C,) columns)."""
+    lo = [np.minimum.reduceat(p, offsets[:-1]) for p in here]
+    hi = [np.maximum.reduceat(p, offsets[:-1]) for p in here]
     return lo, hi
 
 
@@ -394,7 +400,7 @@ def _grid(
 def _register(
     g_lo: list[np.ndarray], g_hi: list[np.ndarray], span: list[np.ndarray]
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """One entry per (face, covered cell).
+    """One entry per (face, covered cell), expanded one axis at a time.
 
     Returns
     -------
@@ -404,27 +410,30 @@ def _register(
         mark the sub-cells (``_SUB`` per cell) it covers on axis ``k``, rounded
         outwards, and bit ``3 SUB + k`` says the cell is the box's first on axis ``k``
     """
-    cells = span[0] * span[1] * span[2]
-    face = np.repeat(np.arange(len(cells), dtype=np.int32), cells)
-    r = np.arange(len(face), dtype=np.int32) - np.repeat(
-        grouping.sizes_to_offsets(cells)[:-1].astype(np.int32), cells
-    )
-    first = [np.floor(g).astype(np.int64) for g in g_lo]
-    dims = [int((f + s).max()) for f, s in zip(first, span, strict=True)]
+    full = np.int32((1 << _SUB) - 1)
+    face = np.arange(len(span[0]), dtype=np.int32)
     key = np.zeros(len(face), dtype=np.int64)
     word = np.zeros(len(face), dtype=np.int32)
-    stride = 1
-    for k in (2, 1, 0):
-        s = span[k].astype(np.int32)[face]
-        step = r % s
-        r //= s
-        cell = first[k][face] + step
-        key += cell * stride
-        stride *= dims[k]
-        a = np.clip(np.floor((g_lo[k][face] - cell) * _SUB).astype(np.int32), 0, _SUB - 1)
-        b = np.clip(np.floor((g_hi[k][face] - cell) * _SUB).astype(np.int32), 0, _SUB - 1)
-        word |= (((np.int32(2) << b) - 1) ^ ((np.int32(1) << a) - 1)) << np.int32(_SUB * k)
-        word |= (step == 0).astype(np.int32) << np.int32(3 * _SUB + k)
+    for k in range(3):
+        first = np.floor(g_lo[k]).astype(np.int64)
+        # the box's sub-cells: from its low end in its first cell, to its high end in its last
+        a = np.clip(np.floor((g_lo[k] - first) * _SUB).astype(np.int32), 0, _SUB - 1)
+        b = np.floor((g_hi[k] - first - (span[k] - 1)) * _SUB).astype(np.int32)
+        b = np.clip(b, 0, _SUB - 1)
+        from_low = full & ~((np.int32(1) << a) - 1)
+        to_high = (np.int32(2) << b) - 1
+        n = span[k][face]
+        face, key, word = np.repeat(face, n), np.repeat(key, n), np.repeat(word, n)
+        step = np.arange(len(face), dtype=np.int64) - np.repeat(
+            grouping.sizes_to_offsets(n)[:-1], n
+        )
+        at_first = step == 0
+        at_last = step == np.repeat(n, n) - 1
+        key *= int((first + span[k]).max())
+        key += first[face] + step
+        lane = np.where(at_first, from_low[face], full) & np.where(at_last, to_high[face], full)
+        word |= lane << np.int32(_SUB * k)
+        word |= at_first.astype(np.int32) << np.int32(3 * _SUB + k)
     return face, key, word
 
 
@@ -443,24 +452,24 @@ def _box_pairs(
     face, word = face[order], word[order]
     starts = np.flatnonzero(np.diff(key, prepend=-1))
     sizes = np.diff(starts, append=len(key))
-    entry = np.arange(len(key), dtype=np.int32)
-    partners = np.repeat((starts + sizes).astype(np.int32), sizes) - entry - 1
+    entry = np.arange(len(key), dtype=np.intp)
+    partners = np.repeat(starts + sizes, sizes) - entry - 1
     begin = grouping.sizes_to_offsets(partners)
     home = np.int32(7 << (3 * _SUB))
     lanes = [np.int32(((1 << _SUB) - 1) << (_SUB * k)) for k in range(3)]
     for e0, e1 in _chunks(begin, _CHUNK_PAIRS):
         n = partners[e0:e1]
-        i = np.repeat(entry[e0:e1], n)
-        # j runs from i + 1 to i + n: (pair index) - (first pair of i) + i + 1
-        j = np.arange(len(i), dtype=np.int32)
-        j += np.repeat((entry[e0:e1] + 1 - (begin[e0:e1] - begin[e0])).astype(np.int32), n)
-        wi, wj = word[i], word[j]
+        # entry i pairs with i + 1 .. i + n: j = (pair index) - (i's first pair) + i + 1
+        j = np.arange(begin[e1] - begin[e0], dtype=np.intp)
+        j += np.repeat(entry[e0:e1] + 1 - (begin[e0:e1] - begin[e0]), n)
+        wi = np.repeat(word[e0:e1], n)
+        wj = word[j]
         keep = ((wi | wj) & home) == home
         wi &= wj
         for lane in lanes:
             keep &= (wi & lane) != 0
         k = np.flatnonzero(keep)
-        yield face[i[k]], face[j[k]]
+        yield np.repeat(face[e0:e1], n)[k], face[j[k]]
 
 
 def _chunks(begin: np.ndarray, size: int) -> list[tuple[int, int]]:
