@@ -3,7 +3,8 @@
 Each factory returns a fresh `param` field, so a recipe keeps its own field
 order (the order of its sliders) while the bounds, description, unit and step
 of a shared parameter have one home; `heads`, `metres` and `fraction` give
-each unit its slider step.
+each unit its slider step. Level-of-detail parameters (`toe_threshold`,
+`smooth_levels`, `leg_segments`, `detail`) are in the "Detail" group.
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ from __future__ import annotations
 from typing import Any
 
 from ..errors import ParameterError
-from .registry import param
+from .registry import DETAIL_GROUP, param
 
 
 def heads(default: float, lo: float, hi: float, description: str, *, step: float = 0.01) -> Any:
@@ -38,21 +39,26 @@ def toe_threshold() -> Any:
     """Algorithm 4's threshold: the faces every toe grows from."""
     return param(
         4, ge=1, le=64, description="Faces every toe is grown from (Algorithm 4 threshold)",
-        unit="faces", step=1,
+        unit="faces", step=1, group=DETAIL_GROUP,
     )  # fmt: skip
 
 
 def smooth_levels(default: int, most: int) -> Any:
     """√2 levels over the finished model (the level of detail)."""
     description = "√2 subdivision levels applied at the end (level of detail)"
-    return param(default, ge=0, le=most, description=description, unit="levels", step=1)
+    return detail(default, 0, most, description, unit="levels")
+
+
+def detail(default: int, lo: int, hi: int, description: str, *, unit: str) -> Any:
+    """An integer level-of-detail count (cells, segments, levels) in the "Detail" group."""
+    return param(
+        default, ge=lo, le=hi, description=description, unit=unit, step=1, group=DETAIL_GROUP
+    )
 
 
 def leg_segments() -> Any:
     """Extrusion rings of a furniture leg."""
-    return param(
-        3, ge=1, le=12, description="Extrusion segments per leg (detail)", unit="segments", step=1
-    )
+    return detail(3, 1, 12, "Extrusion segments per leg (detail)", unit="segments")
 
 
 def leg_thickness(default: float, most: float) -> Any:

@@ -11,7 +11,7 @@ from ..model import Model
 from ..selection import Selection
 from . import fields
 from .blocks import grow_legs, ring_faces, slab
-from .registry import RecipeParams, register
+from .registry import RecipeParams, describe, register
 
 
 class TableParams(RecipeParams):
@@ -50,3 +50,30 @@ def build_table(p: TableParams) -> Model:
     model, feet = top_and_feet(p)
     grow_legs(model, feet, p.height - p.top_thickness, p.leg_segments)
     return model
+
+
+GROUPS = {
+    "Top": ("length", "width", "height", "top_thickness"),
+    "Legs": ("leg_thickness", "leg_inset"),
+    "Detail": ("leg_segments",),
+}
+PRESETS = {
+    "dining": {"length": 1.8, "width": 0.9, "height": 0.75, "top_thickness": 0.04},
+    "coffee": {"length": 1.1, "width": 0.6, "height": 0.5, "leg_thickness": 0.05},
+    "desk": {
+        "length": 1.4,
+        "width": 0.7,
+        "height": 0.74,
+        "top_thickness": 0.03,
+        "leg_thickness": 0.045,
+        "leg_inset": 0.03,
+    },
+}
+
+
+def table_measures(p: TableParams, model: Model) -> dict[str, float]:
+    """The height of the top surface above the floor, as built (m)."""
+    return {"top_height": float(model.selection("top").bounding_box()[1][1])}
+
+
+describe("table", groups=GROUPS, presets=PRESETS, measures=table_measures)
