@@ -32,7 +32,7 @@ from .parts import (
     create_head,
     create_leg,
 )
-from .registry import RecipeParams, param, register
+from .registry import RecipeParams, describe, param, register
 from .torso import TorsoGrid, TorsoShape, create_torso, torso_curves, torso_grid
 
 MIN_TORSO_HEADS = 1.0  # the torso must stay at least a head tall
@@ -270,3 +270,105 @@ def _centred_cells(n: int, want: float) -> int:
     if (n - k) % 2:
         k = k + 1 if k < n else k - 1
     return max(k, 1)
+
+
+GROUPS = {
+    "Body": ("height", "heads_tall"),
+    "Torso": (
+        "torso_width",
+        "torso_depth",
+        "waist",
+        "hips",
+        "belly",
+        "buttocks",
+        "shoulder_slope",
+    ),
+    "Head": ("neck_length", "neck_width", "head_width", "head_depth"),
+    "Arms": ("upper_arm", "forearm", "hand", "arm_thickness"),
+    "Legs": ("leg_ratio", "knee_ratio"),
+    "Feet": ("foot_length", "foot_height", "num_toes", "toe_length"),
+    "Detail": ("toe_threshold", "torso_cells", "smooth_levels", "smoothness"),
+}
+# Starting points in the spirit of MakeHuman's macros (age, weight, proportions).
+PRESETS = {
+    "average man": {
+        "height": 1.75,
+        "heads_tall": 7.5,
+        "torso_width": 1.85,
+        "upper_arm": 1.2,
+        "forearm": 1.0,
+        "hand": 0.72,
+        "waist": 0.76,
+    },
+    "average woman": {
+        "height": 1.62,
+        "heads_tall": 7.3,
+        "torso_width": 1.6,
+        "torso_depth": 1.2,
+        "neck_width": 0.44,
+        "upper_arm": 1.17,
+        "forearm": 0.98,
+        "hand": 0.7,
+        "arm_thickness": 0.4,
+        "foot_length": 1.05,
+        "waist": 0.68,
+        "hips": 1.0,
+        "buttocks": 0.18,
+        "shoulder_slope": 0.2,
+    },
+    "child": {
+        "height": 1.2,
+        "heads_tall": 6.0,
+        "leg_ratio": 0.44,
+        "torso_width": 1.45,
+        "neck_length": 0.2,
+        "head_width": 0.8,
+        "head_depth": 0.95,
+        "upper_arm": 1.0,
+        "forearm": 0.8,
+        "hand": 0.55,
+        "foot_length": 0.95,
+        "waist": 0.85,
+        "hips": 0.9,
+        "belly": 0.1,
+    },
+    "tall and thin": {
+        "height": 2.0,
+        "heads_tall": 8.5,
+        "leg_ratio": 0.52,
+        "torso_width": 1.55,
+        "torso_depth": 1.0,
+        "neck_length": 0.4,
+        "neck_width": 0.42,
+        "upper_arm": 1.45,
+        "forearm": 1.2,
+        "hand": 0.8,
+        "arm_thickness": 0.35,
+        "waist": 0.65,
+        "hips": 0.8,
+    },
+    "heavy": {
+        "height": 1.75,
+        "heads_tall": 7.5,
+        "torso_width": 2.2,
+        "torso_depth": 1.7,
+        "neck_width": 0.65,
+        "upper_arm": 1.1,
+        "forearm": 0.95,
+        "hand": 0.7,
+        "arm_thickness": 0.6,
+        "waist": 0.95,
+        "hips": 0.98,
+        "belly": 0.35,
+        "buttocks": 0.25,
+    },
+}
+
+
+def human_measures(p: HumanParams, model: Model) -> dict[str, float]:
+    """Height (sole to crown) and arm span (fingertip to fingertip in the T-pose), as built (m)."""
+    extent = model.vertices.max(axis=0) - model.vertices.min(axis=0)
+    return {"height": float(extent[1]), "arm_span": float(extent[0])}
+
+
+describe("human", groups=GROUPS, presets=PRESETS, measures=human_measures)
