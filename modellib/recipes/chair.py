@@ -13,7 +13,7 @@ from ..model import Model
 from ..selection import Selection
 from . import fields
 from .blocks import MIN_CELL, extrude_segment, grow_legs, ring_faces, slab
-from .registry import RecipeParams, param, register
+from .registry import RecipeParams, describe, param, register
 
 
 class ChairParams(RecipeParams):
@@ -83,3 +83,35 @@ def build_chair(p: ChairParams) -> Model:
     if strip is not None:
         extrude_segment(model, strip, (0.0, p.back_height, 0.0), p.back_segments, "back")
     return model
+
+
+GROUPS = {
+    "Seat": ("seat_height", "seat_width", "seat_depth", "seat_thickness"),
+    "Legs": ("leg_thickness", "leg_inset"),
+    "Back": ("back_height", "back_thickness"),
+    "Detail": ("leg_segments", "back_segments"),
+}
+PRESETS = {
+    "dining": {"seat_height": 0.46, "seat_width": 0.45, "seat_depth": 0.45, "back_height": 0.45},
+    "stool": {"seat_height": 0.6, "seat_width": 0.38, "seat_depth": 0.38, "back_height": 0.0},
+    "lounge": {
+        "seat_height": 0.38,
+        "seat_width": 0.6,
+        "seat_depth": 0.55,
+        "seat_thickness": 0.08,
+        "leg_thickness": 0.06,
+        "back_height": 0.5,
+        "back_thickness": 0.08,
+    },
+}
+
+
+def chair_measures(p: ChairParams, model: Model) -> dict[str, float]:
+    """The height of the seat's top surface above the floor, as built (m)."""
+    seat = model.selection("seat")
+    if "back" in model.selections:  # grown from the seat's top, so within its selection
+        seat = seat - model.selection("back")
+    return {"seat_height": float(seat.bounding_box()[1][1])}
+
+
+describe("chair", groups=GROUPS, presets=PRESETS, measures=chair_measures)

@@ -25,7 +25,7 @@ from .parts import (
     create_leg,
     select_at_least,
 )
-from .registry import RecipeParams, param, register
+from .registry import RecipeParams, describe, param, register
 from .shaping import AXIS, shape_side
 
 EGG_CELLS = (1, 1, 1)  # a cube rounds into an ovoid; the spec's 2×3×2 stays a rounded box
@@ -171,3 +171,25 @@ def build_egg_human(p: EggParams) -> Model:
     smooth(model, p.smooth_levels)
     stand(model)
     return model
+
+
+GROUPS = {
+    "Egg": ("egg_width", "egg_height", "egg_depth", "taper"),
+    "Arms": ("arm_length", "arm_thickness"),
+    "Legs": ("leg_length", "leg_thickness"),
+    "Feet": ("foot_length", "num_toes", "toe_length"),
+    "Detail": ("levels", "min_faces", "toe_threshold", "smooth_levels"),
+}
+PRESETS = {
+    "humpty dumpty": {"egg_width": 0.6, "egg_height": 0.8, "egg_depth": 0.55, "leg_length": 0.5},
+    "long legs": {
+        "egg_width": 0.35,
+        "egg_height": 0.45,
+        "egg_depth": 0.3,
+        "arm_length": 0.7,
+        "leg_length": 1.0,
+        "leg_thickness": 0.07,
+    },
+}
+
+describe("egg_human", groups=GROUPS, presets=PRESETS)

@@ -23,7 +23,7 @@ from . import fields
 from .blocks import FOOTPRINT_Y, block_faces, breakpoints, ring_faces, snapped_ratios, stand
 from .human import HumanParams
 from .parts import LegSpec, create_leg
-from .registry import RecipeParams, param, register
+from .registry import RecipeParams, describe, param, register
 
 LID_GAP = 0.002  # metres between trunk rim and closed lid, so the shells never touch
 LID_CELLS = (16, 2, 2)  # enough columns along x for the arch
@@ -163,3 +163,16 @@ def build_luggage(p: LuggageParams) -> Model:
     model.append(_lid(p))
     stand(model, centre_z=True)
     return model
+
+
+GROUPS = {
+    "Trunk": ("length", "depth", "height", "wall_thickness"),
+    "Lid": ("lid_height", "lid_arch", "lid_open_angle"),
+    "Legs": ("num_legs", "leg_length", "num_toes"),
+}
+PRESETS = {
+    "lid open": {"lid_open_angle": 75.0},
+    "centipede": {"length": 1.6, "depth": 0.5, "height": 0.4, "num_legs": 20, "leg_length": 0.15},
+}
+
+describe("luggage", groups=GROUPS, presets=PRESETS)
