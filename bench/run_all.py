@@ -21,6 +21,7 @@ AREAS = [
     ("Extrusion", "bench.bench_extrude"),
     ("Curve shaping", "bench.bench_shape"),
     ("Recipes", "bench.bench_recipes"),
+    ("Self-intersection check", "bench.bench_intersect"),
     ("glTF export", "bench.bench_export"),
     ("Service", "bench.bench_service"),
     ("Scale-out", "bench.bench_scaleout"),

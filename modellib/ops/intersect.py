@@ -192,6 +192,8 @@ def self_intersections(
         keep = np.flatnonzero(_boxes_overlap(lo, hi, fa, fb))
         suspects.append(np.stack([fa[keep], fb[keep]], axis=1).astype(np.int64))
     pairs = np.concatenate(suspects) if suspects else np.zeros((0, 2), dtype=np.int64)
+    if len(pairs) == 0:
+        return pairs
     tri, _ = fan_triangles(offsets)
     tri_vertex = corners[tri]
     tri_start = grouping.sizes_to_offsets(np.diff(offsets) - 2)
