@@ -122,6 +122,7 @@ def _build_run(args: argparse.Namespace) -> int:
         "recipe_version": recipe.version,
         "params": canonical,
         "key": recipes.model_key(recipe, canonical),  # the service's key for the same build
+        **recipe.measure(params, model),
     }
     body = export(model, fmt, metadata=metadata)
     if output == "-":

@@ -65,6 +65,7 @@ def build_model(name: str, params: RecipeParams, fmt: str, key: str, face_budget
         "recipe_version": recipe.version,
         "params": params.model_dump(mode="json"),
         "key": key,
+        **recipe.measure(params, model),  # size and the recipe's own measures, in metres
     }
     body = export.export(model, fmt, metadata=metadata)
     encoded = time.perf_counter()

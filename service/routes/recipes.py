@@ -1,4 +1,4 @@
-"""Recipe routes: the catalogue, each recipe's parameter schema, and the model builds.
+"""Recipe routes: the catalogue, each recipe's parameter schema and presets, and the builds.
 
 `recipe_router` is made at app creation from the registered recipes, so that
 each recipe gets its own typed build route (``POST /api/recipes/human/model``
@@ -12,7 +12,13 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Body, Request, Response
 from pydantic import BaseModel, ConfigDict, Field, create_model
 
-from modellib.recipes import Recipe, RecipeParams, UnknownRecipeError, canonical_params
+from modellib.recipes import (
+    Recipe,
+    RecipeParams,
+    UnknownRecipeError,
+    canonical_params,
+    model_key,
+)
 
 from ..deps import FormatQuery, ModelFormat, resolve_format, service
 from ..errors import ERRORS, Error
@@ -34,6 +40,24 @@ class RecipeDetail(RecipeSummary):
     model_config = ConfigDict(populate_by_name=True)
 
     params_schema: dict[str, Any] = Field(alias="schema")
+
+
+class Preset(BaseModel):
+    """A named starting point: every parameter of the recipe (canonical, defaults filled
+    in) and the content key of its model, so a preset shares the cache and the URL."""
+
+    name: str
+    params: dict[str, Any]
+    key: str = Field(description="Content key: GET /api/models/{key}.glb once built")
+
+
+def presets_of(recipe: Recipe) -> list[Preset]:
+    """The recipe's presets, validated by its ``Params``, in declaration order."""
+    out = []
+    for name, params in recipe.presets().items():
+        canonical = canonical_params(params)
+        out.append(Preset(name=name, params=canonical, key=model_key(recipe, canonical)))
+    return out
 
 
 def _summary(recipe: Recipe) -> RecipeSummary:
@@ -78,6 +102,7 @@ def _build_endpoint(recipe: Recipe):
 def recipe_router(recipes: Sequence[Recipe]) -> APIRouter:
     """The ``/api/recipes`` routes for ``recipes`` (the registry at app creation)."""
     by_name = {recipe.name: recipe for recipe in recipes}
+    presets = {recipe.name: presets_of(recipe) for recipe in recipes}  # a bad one fails here
     router = APIRouter(prefix="/api/recipes", tags=["recipes"])
 
     def unknown(name: str) -> UnknownRecipeError:
@@ -99,6 +124,13 @@ def recipe_router(recipes: Sequence[Recipe]) -> APIRouter:
         return RecipeDetail(
             **_summary(recipe).model_dump(), schema=recipe.Params.model_json_schema()
         )
+
+    @router.get("/{name}/presets", operation_id="get_presets", responses={404: ERRORS[404]})
+    async def get_presets(name: str) -> list[Preset]:
+        """The recipe's named presets: parameter sets to start from (empty if it has none)."""
+        if name not in presets:
+            raise unknown(name)
+        return presets[name]
 
     for recipe in recipes:
         router.add_api_route(

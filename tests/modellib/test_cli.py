@@ -83,6 +83,7 @@ def test_format_flag_and_extension(tmp_path, monkeypatch, fmt):
         "recipe_version": recipe.version,
         "params": canonical,
         "key": recipes.model_key(recipe, canonical),
+        **recipe.measure(recipe.params(), model),  # size and measures, as the service writes
     }
     assert written.read_bytes() == FORMATS[fmt].writer(model, metadata=meta)
     # without -f the output's extension picks the format
