@@ -72,22 +72,35 @@ def _timing_rows(name: str, model: Model, runs: int) -> list[dict]:
     meshes = _meshlab(model)
     if meshes is not None:
         cases.append((lambda: _meshlab_selected(meshes), None))
+    near_target = 50_000 <= model.num_faces <= 200_000
+    if near_target:  # the Model method, its topology already cached
+        _ = model.topology.edge_corners
+        cases.append((model.self_intersections, None))
     timings = measure_interleaved(cases, runs=runs)
     found = len(intersect.self_intersections(v, c, o))
-    near_target = 50_000 <= model.num_faces <= 200_000
-    peer = timings[1].median if meshes is not None else None
-    return [
+    size = f"{model.num_faces / 1e3:.0f}k faces"
+    rows = [
         row(
-            f"self_intersections, {name}, {model.num_faces / 1e3:.0f}k faces ({found} pairs)",
+            f"self_intersections, {name}, {size} ({found} pairs)",
             timings[0].median,
             "s",
             spread=timings[0].spread,
             peer="pymeshlab self-intersecting faces" if meshes is not None else "pymeshlab absent",
-            peer_figure=peer,
+            peer_figure=timings[1].median if meshes is not None else None,
             target=f"<= {TARGET_SECONDS} s at 100k" if near_target else "",
             met=timings[0].median <= TARGET_SECONDS if near_target else None,
         )
     ]
+    if near_target:
+        rows.append(
+            row(
+                f"Model.self_intersections, topology cached, {name}, {size}",
+                timings[-1].median,
+                "s",
+                spread=timings[-1].spread,
+            )
+        )
+    return rows
 
 
 def _triangles_involved(model: Model, pairs: np.ndarray) -> np.ndarray:
