@@ -16,7 +16,10 @@ The face check runs in four vectorised stages:
    the sum is a multiple of 2π) or to less than one turn (open chain), the
    projected faces tile disjoint sectors around ``v``. Two faces of the fan then
    meet only at ``v`` or along their shared edge, and every face pair sharing
-   such a vertex is settled without a geometric test.
+   such a vertex is settled without a geometric test (exactly: the tolerance
+   plays no part there). On a clean mesh this settles almost every pair the
+   broad phase finds; fans that fail (folds, blades, non-convex or twisted
+   faces, non-manifold edges) leave their pairs to the narrow phase.
 2. **Broad phase.** Face bounding boxes, grown by the tolerance, are registered
    in a uniform grid; each overlapping pair is emitted once, from the lowest
    cell both boxes cover, in chunks of bounded size.
@@ -230,9 +233,9 @@ def _certified_corners(
     prv = np.arange(-1, len(nxt) - 1, dtype=np.int64)
     prv[offsets[:-1]] = offsets[1:] - 1
     a = [h[nxt] - h for h in here]  # to the next corner
-    b = [h[prv] - h for h in here]  # to the previous corner
-    turn = _cross(a, b)  # along the face normal at a convex corner
-    ab = _dot(a, b)
+    b = [x[prv] for x in a]  # from the previous corner (minus the edge to it)
+    turn = _cross(b, a)  # along the face normal at a convex corner
+    ab = -_dot(a, b)  # the two edge vectors' dot product
     # a face's direction: the sum of its corners' turn vectors
     normal = [np.repeat(n, sizes) for n in _unit([grouping.segment_sum(t, offsets) for t in turn])]
     cos_spread, face_ok = _face_shape(turn, normal, ab, offsets)
@@ -247,7 +250,7 @@ def _certified_corners(
     corner_ok &= np.repeat(cos_spread, sizes) * cos_tilt - np.repeat(
         sin_spread, sizes
     ) * sin_tilt > np.sin(_ANGLE_MARGIN)
-    theta = np.arctan2(_dot(turn, d), ab - _dot(a, d) * _dot(b, d))  # projected corner angle
+    theta = np.arctan2(_dot(turn, d), ab + _dot(a, d) * _dot(b, d))  # projected corner angle
     total = np.bincount(corners, theta, nv)
     ends = _fan_ends(corners, prv, topology, corner_ok)
     failed = np.bincount(corners, ~corner_ok, nv)
