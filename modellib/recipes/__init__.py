@@ -5,7 +5,7 @@ the recipes in this order.
 """
 
 # isort: off
-from . import table, chair, egg, human, luggage  # noqa: F401  (importing registers them)
+from . import table, chair, egg, human, luggage, quadruped  # noqa: F401  (importing registers them)
 
 # isort: on
 from .registry import (

@@ -150,7 +150,7 @@ def test_cross_field_checks_name_the_field_they_blame(name, values, field):
 
 
 def test_registry_lists_the_recipes_in_import_order():
-    assert recipes.names() == ["table", "chair", "egg_human", "human", "luggage"]
+    assert recipes.names() == ["table", "chair", "egg_human", "human", "luggage", "quadruped"]
 
 
 def test_unknown_recipe_is_a_key_error():
