@@ -1,0 +1,176 @@
+"""A face on the head: a nose, a chin standing out of the jaw line, and two ears
+(issue 14 item 5), made with the paper's tools.
+
+`create_face` works on a head already grown and shaped by `parts.create_head`
+(rings up its height, its front facing +z, symmetric about x = 0):
+
+1. **Patches.** Two bands of the head's front are selected by bounding-box ratios:
+   the nose's, from the mouth to the brow, and the chin's, at the bottom. Both are
+   flat-subdivided together (√2, smoothness 0, so the surface keeps its shape) until
+   the nose's and the chin's slabs across them each hold a face (Algorithm 4's loop);
+   on a front split down its middle one level does it, and the face on the middle
+   edge is a diamond there.
+2. **Chin and nose.** Both are extruded forward together by the chin's depth, then
+   the nose again to its own, and the nose is shaped to a wedge (flush at the
+   bridge, proudest at the tip). In the side outline the chin stands forward of
+   the mouth above it and of the jaw line, which runs back and down to the neck.
+3. **Ears.** The middle of each side of the head at eye-to-nose height (selected
+   before the nose changes the head's box) is extruded outward by one ring, by the
+   same call with mirrored directions, when the side has faces there.
+
+The parts are named ``nose``, ``chin``, ``left_ear`` and ``right_ear``, children of
+the head.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..curves import BSpline
+from ..errors import ParameterError, ThresholdNotReachedError
+from ..model import Model
+from ..selection import Selection
+from .shaping import AXIS, DEGREE, shape_side
+
+FRONT = ((0.0, 0.0, 1.0), 0.7)  # faces facing forward within 45°
+# bands of the head's height (from its bottom) and slabs across its width
+NOSE_Y = (0.36, 0.64)  # the nose's patch, from the mouth to the brow ...
+NOSE_X = (0.24, 0.76)  # ... and the nose's slab across it (about half the head's width)
+CHIN_Y = (0.0, 0.24)  # the chin's patch at the bottom of the head ...
+CHIN_X = (0.24, 0.76)  # ... and its slab
+NOSE_DEPTH = 0.11  # of the head's height: how far the nose's tip stands out of the face
+CHIN_DEPTH = 0.05  # and the chin
+NOSE_BRIDGE = 0.25  # the bridge (top of the nose) stands out this fraction of the tip
+NOSE_WIDTH = 0.45  # the nose's footprint is narrowed to this fraction across (x) ...
+CHIN_WIDTH = 0.75  # ... and the chin's
+EAR_Y = (0.36, 0.7)  # the ears: this band of the head's height ...
+EAR_Z = (0.3, 0.7)  # ... in the middle of its depth
+EAR_DEPTH = 0.06  # of the head's height
+MAX_REFINEMENTS = 3  # a front of one column needs 2
+
+
+def face_faces_bound(ring: int) -> int:
+    """Upper estimate of the faces `create_face` adds to a head whose rings add ``ring``
+    faces: two patches of at most a ring's front each, refined `MAX_REFINEMENTS` times
+    (each level at most doubles them), the nose (two rings) and chin (one) around at
+    most twice the refined patches' faces, and two ears of one ring around a ring."""
+    patches = ring * 2**MAX_REFINEMENTS
+    return patches + 3 * (2 * patches + 16) + 2 * ring
+
+
+@dataclass(frozen=True)
+class FaceSpec:
+    """The head a face is made for: its height in metres (chin to crown)."""
+
+    head_height: float
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.head_height) and self.head_height > 0):
+            raise ParameterError("head_height", f"must be positive, got {self.head_height!r}")
+
+
+def _ratios(sel: Selection, box: tuple[np.ndarray, np.ndarray], band: tuple) -> tuple:
+    """``band`` (fractions of ``box``'s height) as y ratios of ``sel``'s own box."""
+    lo, hi = box
+    slo, shi = sel.bounding_box()
+    ext = max(shi[1] - slo[1], 1e-12)
+    ends = ((lo[1] + f * (hi[1] - lo[1]) - slo[1]) / ext for f in band)
+    a, b = (min(max(r, 0.0), 1.0) for r in ends)
+    return (a, b)
+
+
+def feature_patches(
+    model: Model, head: Selection, max_refinements: int
+) -> tuple[Selection, Selection]:
+    """The nose's and the chin's footprints on the front of ``head``, refined until
+    both hold a face: ``(nose, chin)`` (named)."""
+    box = head.bounding_box()
+    bands = {"nose": (NOSE_Y, NOSE_X), "chin": (CHIN_Y, CHIN_X)}
+    patches = {name: head.select(y=y, facing=FRONT) for name, (y, _) in bands.items()}
+    both = patches["nose"] | patches["chin"]
+    for level in range(max_refinements + 1):
+        found = {
+            name: patch.select(x=bands[name][1], y=_ratios(patch, box, bands[name][0]))
+            for name, patch in patches.items()
+        }
+        if all(sel.num_faces for sel in found.values()):
+            break
+        for sel in found.values():
+            sel.release()
+        if level == max_refinements:
+            raise ThresholdNotReachedError(
+                f"head: no face for the nose or chin after {max_refinements} levels"
+            )
+        model.subdivide(both, smoothness=0.0)
+    both.release()
+    return found["nose"], found["chin"]
+
+
+def narrow(model: Model, nose: Selection, chin: Selection) -> None:
+    """Shape the nose's and the chin's footprints narrower across x (to `NOSE_WIDTH` and
+    `CHIN_WIDTH`), about the head's middle, both sides by mirrored calls; the faces
+    around them stretch to follow."""
+    both = nose | chin
+    reach = float(np.abs(np.concatenate(both.bounding_box())[[0, 3]]).max())
+    heights = [float(np.mean(s.bounding_box(), axis=0)[1]) for s in (chin, nose)]
+    for sign in (1.0, -1.0):
+        line = np.zeros((2, 3))
+        line[:, 1] = heights
+        line[:, 0] = sign * reach * np.array([CHIN_WIDTH, NOSE_WIDTH])
+        curve = BSpline(line, degree=DEGREE)
+        shape_side(model, both, curve, AXIS[2], AXIS[0], side=sign * AXIS[0], centre=0.0)
+    both.release()
+
+
+def wedge(model: Model, nose: Selection, root: float, depth: float) -> None:
+    """Shape the nose's front (seen from the side) to a line from the bridge, ``NOSE_BRIDGE``
+    of ``depth`` out of ``root``, down to the tip, ``depth`` out."""
+    lo, hi = nose.bounding_box()
+    line = np.array([[0.0, lo[1], root + depth], [0.0, hi[1], root + NOSE_BRIDGE * depth]])
+    shape_side(
+        model, nose, BSpline(line, degree=DEGREE), AXIS[0], AXIS[2], side=AXIS[2], centre=root
+    )
+
+
+def ear_footprints(head: Selection) -> dict[str, Selection]:
+    """The faces on each side of ``head`` where an ear grows (possibly none)."""
+    return {
+        side: head.select(x=x, y=EAR_Y, z=EAR_Z, facing=((out, 0.0, 0.0), 0.7))
+        for side, out, x in (("left", 1.0, (0.9, 1.0)), ("right", -1.0, (0.0, 0.1)))
+    }
+
+
+def create_face(
+    model: Model,
+    head: Selection,
+    spec: FaceSpec,
+    *,
+    ears: bool = True,
+    max_refinements: int = MAX_REFINEMENTS,
+) -> Selection:
+    """A nose, a chin and (with ``ears``, where they fit) two ears on ``head``.
+
+    Returns the named ``nose`` selection (a child of ``head``). Raises
+    `ThresholdNotReachedError` when the nose's or the chin's patch holds no face
+    after ``max_refinements`` levels.
+    """
+    sides = ear_footprints(head) if ears else {}
+    nose, chin = feature_patches(model, head, max_refinements)
+    narrow(model, nose, chin)
+    root = nose.bounding_box()[1][2]
+    chin_depth, nose_depth = CHIN_DEPTH * spec.head_height, NOSE_DEPTH * spec.head_height
+    caps = model.extrude(nose | chin, (0.0, 0.0, chin_depth))
+    model.extrude(caps & nose, (0.0, 0.0, nose_depth - chin_depth))
+    named = nose.select(name="nose")
+    chin.select(name="chin")
+    wedge(model, named, root, nose_depth)
+    for side, ear in sides.items():
+        if ear.num_faces:
+            out = 1.0 if side == "left" else -1.0
+            model.extrude(ear, (out * EAR_DEPTH * spec.head_height, 0.0, 0.0))
+            ear.select(name=f"{side}_ear")
+        ear.release()
+    return named

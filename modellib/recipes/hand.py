@@ -1,0 +1,339 @@
+"""Hands with five fingers on the palms of a pair of arms (issue 14 item 4), grown the
+way Algorithm 4 (FootModel) grows toes.
+
+An arm's last segment is the palm (`parts.ArmSpec.palm`); `create_hands` grows the
+fingers on both palms at once, so the two hands share every step that is not a
+direction (the knuckles' refinement and most of the shaping):
+
+1. The knuckles are each palm's faces facing along the arm at its far end. Like
+   Algorithm 4's toe region they are flat-subdivided (√2, smoothness 0: the surface
+   keeps its shape) until each finger's slab across them holds a face. The slabs
+   leave a gap on both sides (`KNUCKLE_GAP`), so no two fingers share a vertex.
+2. The four fingers of a hand are extruded together along the arm in
+   `FINGER_RINGS` rings, then shaped with the curve tool: narrower and thinner
+   towards the tips, and the tips on an arch (the middle finger longest).
+3. The thumb is the palm's front-facing faces at its wrist end, extruded forward
+   and out in `FINGER_RINGS` rings and shaped thinner towards its tip.
+
+Finger 1 is the thumb, 2 the index finger (on the thumb's side, +z), 5 the little
+finger. The hands are made by the same calls with the direction ``out`` (+1 for the
+model's left, along +x; -1 for the right), or by one call whose curves are mirror
+symmetric, so they are mirror images with no mirroring step.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import grouping
+from ..curves import BSpline
+from ..errors import ParameterError, ThresholdNotReachedError
+from ..model import Model
+from ..selection import Selection
+from .shaping import AXIS, DEGREE, shape_side
+
+NUM_FINGERS = 5
+FINGER_RINGS = 3  # extrusion rings of every finger and the thumb
+FINGER_SHARE = 0.45  # of the hand's length (wrist to the middle fingertip): the middle finger
+# fingers 2..5 (index, middle, ring, little): length as a fraction of the middle finger's
+FINGER_LENGTHS = (0.9, 1.0, 0.93, 0.76)
+THUMB_LENGTH = 0.8  # of the middle finger
+THUMB_ANGLE = 30.0  # degrees from straight forward (+z) towards ``out``
+# the knuckles face along the arm within 45°, or within wider cones where a coarse arm
+# grown from a sloping shoulder leaves its end tilted
+END_CONES = (0.7, 0.4, 0.1)
+KNUCKLE_GAP = 0.12  # of a finger's slab, off each side: the gap between two fingers
+KNUCKLE_BAND = (0.05, 0.95)  # the fingers' slab across the palm's thickness (y)
+THUMB_REACH = (0.4, 0.7)  # the thumb grows from the palm's wrist end: this fraction of its
+# length (the first that holds a face facing the thumb's direction within THUMB_FACING)
+THUMB_FACING = 0.3
+TIP_WIDTH = 0.78  # a fingertip's width as a fraction of the finger's root
+TIP_THICKNESS = 0.72  # a fingertip's thickness as a fraction of the root
+THUMB_TIP = 0.5  # the thumb's tip thickness as a fraction of its root
+MAX_REFINEMENTS = 10
+SLAB_TOL = 1e-6  # the selection tool's relative tolerance
+
+
+@dataclass(frozen=True)
+class HandSpec:
+    """A hand's finger sizes in metres: ``finger`` is the middle finger's length."""
+
+    finger: float
+
+    @classmethod
+    def of(cls, arm: object) -> HandSpec:
+        """The fingers of an arm (`parts.ArmSpec`): ``fingers`` of its ``hand`` length."""
+        return cls(finger=arm.hand * arm.fingers)  # type: ignore[attr-defined]
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.finger) and self.finger > 0):
+            raise ParameterError("hand", f"fingers must have a positive length, got {self.finger}")
+
+
+def finger_slabs() -> np.ndarray:
+    """(4, 2) z ratios across the knuckles of fingers 2..5: the index finger at the front
+    (+z, the thumb's side), each slab a quarter shrunk by `KNUCKLE_GAP` on both sides."""
+    size = 1.0 / (NUM_FINGERS - 1)
+    gap = KNUCKLE_GAP * size
+    return np.array([(1.0 - (i + 1) * size + gap, 1.0 - i * size - gap) for i in range(4)])
+
+
+def knuckle_levels(faces: int) -> int:
+    """√2 levels that make an end of ``faces`` faces about 8 columns wide (one column
+    per finger and per gap): ``2 ceil(log2(8 / sqrt(faces)))``, at least 0."""
+    return max(0, 2 * math.ceil(math.log2(8 / math.sqrt(max(faces, 1)))))
+
+
+def hand_faces_bound(end: int, ring: int) -> int:
+    """Upper estimate of the faces `create_hands` adds to one palm whose far end has
+    ``end`` faces and whose rings add ``ring`` faces: the end refined by
+    `knuckle_levels` (each level at most doubles it, plus its border), four fingers of
+    `FINGER_RINGS` rings around at most twice the refined end's faces, and a thumb
+    around at most four rings' front faces."""
+    refined = max(end, 2 * end * 2 ** knuckle_levels(end))
+    return refined + FINGER_RINGS * (2 * refined + 16 + 4 * ring)
+
+
+def slab_counts(model: Model, region: Selection) -> np.ndarray:
+    """(4,) faces of ``region`` wholly inside each finger slab: the test of
+    `Selection.select`, for all slabs at once."""
+    faces = region.face_indices()
+    if len(faces) == 0:
+        return np.zeros(NUM_FINGERS - 1, dtype=np.int64)
+    lo, hi = region.bounding_box()
+    sizes = model.face_sizes[faces]
+    starts = np.r_[0, np.cumsum(sizes)[:-1]]
+    corner = np.repeat(model.offsets[faces] - starts, sizes) + np.arange(sizes.sum())
+    points = model.vertices[model.corners[corner]]
+    eps = SLAB_TOL * float((hi - lo).max())
+    y, z = points[:, 1], points[:, 2]
+    band = lo[1] + np.asarray(KNUCKLE_BAND) * (hi[1] - lo[1])
+    in_band = (np.minimum.reduceat(y, starts) >= band[0] - eps) & (
+        np.maximum.reduceat(y, starts) <= band[1] + eps
+    )
+    box = lo[2] + finger_slabs() * (hi[2] - lo[2])
+    zlo, zhi = np.minimum.reduceat(z, starts), np.maximum.reduceat(z, starts)
+    inside = (zlo >= box[:, :1] - eps) & (zhi <= box[:, 1:] + eps) & in_band
+    return inside.sum(axis=1)
+
+
+def largest_piece(model: Model, sel: Selection) -> np.ndarray:
+    """(F,) bool: the largest edge-connected piece of ``sel``'s faces (the first of equal
+    ones), so that a footprint never holds two faces that touch only at a vertex."""
+    mask = sel.face_mask()
+    faces = np.flatnonzero(mask)
+    topo = model.topology
+    a, b = (topo.face_of_corner[c] for c in topo.twin_pairs)
+    inside = mask[a] & mask[b]
+    index = np.full(len(mask), -1, dtype=np.int64)
+    index[faces] = np.arange(len(faces))
+    labels = grouping.connected_labels(len(faces), index[a[inside]], index[b[inside]])
+    piece = np.zeros_like(mask)
+    if len(faces):
+        piece[faces[labels == np.argmax(np.bincount(labels))]] = True
+    return piece
+
+
+def refine_knuckles(model: Model, ends: Sequence[Selection], most: int) -> None:
+    """Flat-subdivide the knuckles ``ends`` together until each finger slab of each holds
+    a face (Algorithm 4's loop): first by `knuckle_levels` at once, then one level at a
+    time, at most ``most`` levels in all."""
+    union = ends[0]
+    for end in ends[1:]:
+        union = union | end
+    levels = min(most, knuckle_levels(min(end.num_faces for end in ends)))
+    done = 0
+    while True:
+        if all(slab_counts(model, end).min() >= 1 for end in ends):
+            union.release()
+            return
+        step = levels if done == 0 and levels else 1
+        if done + step > most:
+            raise ThresholdNotReachedError(
+                f"hand: the knuckles hold no face in some finger slab after {done} levels"
+            )
+        model.subdivide(union, smoothness=0.0, levels=step)
+        done += step
+
+
+def _line(points: Sequence[Sequence[float]]) -> BSpline:
+    return BSpline(np.asarray(points, dtype=np.float64), degree=DEGREE)
+
+
+def _taper(
+    model: Model, part: Selection, along: int, b: int, sign: float, centre: float,
+    roots: Sequence[float], tips: Sequence[float], ratio: float,
+) -> None:  # fmt: skip
+    """Shape the ``sign`` side of ``part`` across axis ``b`` (proportional, about
+    ``centre``) from its extent at each root (coordinates along axis ``along``) to
+    ``ratio`` of it at the matching tip; between two pieces the curve is unused."""
+    lo, hi = part.bounding_box()
+    reach = (hi[b] if sign > 0 else lo[b]) - centre
+    pieces = sorted(zip(roots, tips, strict=True), key=lambda p: min(p))
+    points = []
+    for root, tip in pieces:
+        for at, r in sorted(((root, 1.0), (tip, ratio))):
+            point = np.zeros(3)
+            point[along], point[b] = at, centre + reach * r
+            points.append(point)
+    k = 3 - along - b
+    shape_side(model, part, _line(points), AXIS[k], AXIS[b], side=sign * AXIS[b], centre=centre)
+
+
+def arch(model: Model, fingers: Selection, out: float, root: float, length: float) -> None:
+    """Shape a hand's fingers (their tips ``length`` beyond ``root`` along ``out`` · x)
+    along x so that finger i reaches `FINGER_LENGTHS`\\ [i] of the middle finger."""
+    lo, hi = fingers.bounding_box()
+    z = lo[2] + finger_slabs().mean(axis=1)[::-1] * (hi[2] - lo[2])  # little finger first
+    x = root + out * length * np.asarray(FINGER_LENGTHS[::-1])
+    inner = zip(x, np.zeros(4), z, strict=True)
+    ends = [(x[0], 0.0, lo[2] - 1e-3), *inner, (x[-1], 0.0, hi[2] + 1e-3)]
+    shape_side(model, fingers, _line(ends), AXIS[1], AXIS[0], side=out * AXIS[0], centre=root)
+
+
+def _union(selections: Sequence[Selection]) -> Selection:
+    union = selections[0]
+    for sel in selections[1:]:
+        union = union | sel
+    return union
+
+
+def finger_footprint(model: Model, end: Selection, slab: np.ndarray, name: str) -> Selection:
+    """The finger ``name``: the largest edge-connected piece of the knuckles' faces in
+    ``slab`` (z ratios) and `KNUCKLE_BAND` (y ratios)."""
+    sel = end.select(z=(float(slab[0]), float(slab[1])), y=KNUCKLE_BAND)
+    named = end.where(largest_piece(model, sel), name)
+    sel.release()
+    return named
+
+
+def palm_end(palm: Selection, out: float) -> Selection:
+    """The palm's faces at its far end that face along the arm (the knuckles), within the
+    first of `END_CONES` that holds any. Raises `ParameterError` when none does."""
+    end = (0.5, 1.0) if out > 0 else (0.0, 0.5)
+    for min_cos in END_CONES:
+        sel = palm.select(x=end, facing=((out, 0.0, 0.0), min_cos))
+        if sel.num_faces:
+            return sel
+        sel.release()
+    raise ParameterError("hand", "the palm has no face at its end facing along the arm")
+
+
+def thumb_direction(out: float) -> np.ndarray:
+    """(3,) unit vector of the thumb of an arm along ``out`` · x: forward and out."""
+    a = math.radians(THUMB_ANGLE)
+    return np.array([out * math.sin(a), 0.0, math.cos(a)])
+
+
+def thumb_footprint(palm: Selection, out: float, name: str) -> Selection:
+    """The palm's faces near the wrist that face the thumb's way (named ``name``).
+
+    Raises `ParameterError` when even the widest `THUMB_REACH` holds none.
+    """
+    for reach in THUMB_REACH:
+        wrist = (0.0, reach) if out > 0 else (1.0 - reach, 1.0)
+        facing = (tuple(thumb_direction(out)), THUMB_FACING)
+        sel = palm.select(x=wrist, facing=facing)  # type: ignore[arg-type]
+        if sel.num_faces:
+            named = palm.where(largest_piece(palm.model, sel), name)
+            sel.release()
+            return named
+        sel.release()
+    raise ParameterError("hand", "the palm has no face near the wrist for the thumb")
+
+
+def create_hands(
+    model: Model,
+    palms: Mapping[str, Selection],
+    spec: HandSpec,
+    *,
+    max_refinements: int = MAX_REFINEMENTS,
+) -> dict[str, list[Selection]]:
+    """Five fingers on each palm of ``palms`` ({"left": …, "right": …}).
+
+    Parameters
+    ----------
+    model : the model holding the palms
+    palms : side -> the palm, a prism along +x ("left") or -x ("right") ending in
+        faces that face that way; the parts are named ``{side}_finger_1`` (the
+        thumb) … ``{side}_finger_5``, children of the palm's named selection
+    spec : the fingers' sizes
+    max_refinements : √2 levels allowed for the knuckles
+
+    Returns
+    -------
+    side -> the five named finger selections, thumb first.
+
+    Raises
+    ------
+    ThresholdNotReachedError
+        The knuckles did not hold a face in every finger slab within ``max_refinements``.
+    ParameterError
+        A palm has no front-facing faces near the wrist for the thumb.
+    """
+    outs = {side: 1.0 if side == "left" else -1.0 for side in palms}
+    thumbs, ends = {}, {}
+    for side, palm in palms.items():
+        out = outs[side]
+        thumbs[side] = thumb_footprint(palm, out, f"{side}_finger_1")
+        ends[side] = palm_end(palm, out)
+    refine_knuckles(model, list(ends.values()), max_refinements)
+    fingers, roots = {}, {}
+    for side, end in ends.items():
+        out = outs[side]
+        roots[side] = end.bounding_box()[1 if out > 0 else 0][0]
+        fingers[side] = [
+            finger_footprint(model, end, slab, f"{side}_finger_{i}")
+            for i, slab in enumerate(finger_slabs(), start=2)
+        ]
+        caps = _union(fingers[side])
+        for _ in range(FINGER_RINGS):
+            caps = model.extrude(caps, (out * spec.finger / FINGER_RINGS, 0.0, 0.0))
+    shape_fingers(model, fingers, roots, outs, spec.finger)
+    grow_thumbs(model, thumbs, outs, THUMB_LENGTH * spec.finger)
+    return {side: [thumbs[side], *fingers[side]] for side in palms}
+
+
+def shape_fingers(
+    model: Model,
+    fingers: Mapping[str, list[Selection]],
+    roots: Mapping[str, float],
+    outs: Mapping[str, float],
+    length: float,
+) -> None:
+    """Taper every hand's fingers at once (width about the hands' centre line on both
+    sides, thickness from the palm side up), then arch each hand's tips."""
+    every = _union([f for hand in fingers.values() for f in hand])
+    lo, hi = every.bounding_box()
+    centre = (lo + hi) / 2
+    starts = list(roots.values())
+    tips = [roots[side] + outs[side] * length for side in roots]
+    for sign in (1.0, -1.0):
+        _taper(model, every, 0, 2, sign, centre[2], starts, tips, TIP_WIDTH)
+    _taper(model, every, 0, 1, 1.0, lo[1], starts, tips, TIP_THICKNESS)
+    every.release()
+    for side, hand in fingers.items():
+        union = _union(hand)
+        arch(model, union, outs[side], roots[side], length)
+        union.release()
+
+
+def grow_thumbs(
+    model: Model, thumbs: Mapping[str, Selection], outs: Mapping[str, float], length: float
+) -> None:
+    """Extrude each thumb forward and out in `FINGER_RINGS` rings, then thin them all
+    towards their tips (from the palm side up)."""
+    root = max(t.bounding_box()[1][2] for t in thumbs.values())  # the root rings' front
+    for side, thumb in thumbs.items():
+        step = thumb_direction(outs[side]) * length / FINGER_RINGS
+        caps: Selection = thumb
+        for _ in range(FINGER_RINGS):
+            caps = model.extrude(caps, step)
+    both = _union(list(thumbs.values()))
+    lo, hi = both.bounding_box()
+    _taper(model, both, 2, 1, 1.0, lo[1], [root], [hi[2]], THUMB_TIP)
+    both.release()
