@@ -1,20 +1,25 @@
-// App wiring: loads the recipes from the service (client.js), builds the parameter panel
-// (gui.js), sends parameters through a RequestQueue (queue.js) and shows the returned GLB
-// (viewer.js, parts.js), keeps the URL in step with the state, shows stats and errors,
-// and exposes `window.procmod` for browser tests. The hash #preserve-drawing-buffer (the
-// browser tests set it) keeps the canvas readable after a frame, for screenshots.
+// App wiring: loads recipes and presets (client.js), builds the panel (gui.js, tools.js),
+// sends parameters through a RequestQueue (queue.js), shows the returned GLB (viewer.js,
+// parts.js), keeps the URL and page history in step (history.js: undo, redo), draws
+// variations (vary.js), shows stats and measures (stats.js), errors (banner.js) and
+// downloads (downloads.js), and exposes `window.procmod` for browser tests. The hash
+// #preserve-drawing-buffer (the tests set it) keeps the canvas readable after a frame.
 
 import {
-	HttpError, Reconnect, ServerBusy, ServerLost, fetchModel, fieldErrors, getModelSource, getRecipe, getRecipes, modelStats, modelUrl,
-	postModel,
+	HttpError, Reconnect, ServerBusy, ServerLost, fieldErrors, getPresets, getRecipe, getRecipes, linkedQuery, modelStats, postModel,
 } from './client.js';
-import { ParamPanel, parseFieldValue, schemaFields } from './gui.js';
+import { hideBanner, showBanner } from './banner.js';
+import { Downloads } from './downloads.js';
+import { ParamPanel, schemaFields } from './gui.js';
+import { PageHistory, paramsFromQuery, queryOf } from './history.js';
 import { PartTree, partName } from './parts.js';
 import { RequestQueue } from './queue.js';
+import { measuresOf, statsText } from './stats.js';
+import { mulberry32, parseSeed, varyParams } from './vary.js';
 import { Viewer, disposeObject } from './viewer.js';
 
 const DEBOUNCE_MS = 150;
-const DOWNLOAD_FORMATS = [ 'glb', 'obj', 'stl', 'usdz' ];
+const VARY_ATTEMPTS = 8; // draws of one seed tried before giving up on the recipe's rules
 const PRESERVE_DRAWING_BUFFER = location.hash === '#preserve-drawing-buffer';
 
 const $ = ( selector ) => document.querySelector( selector );
@@ -31,12 +36,16 @@ const state = {
 	linkNotes: [], // problems with the opened link, shown until the user edits
 	shown: null, // {recipe, params, key} of the model in the view
 	selectedPart: null, // name of the selected part
+	seed: null, // of the variation in the controls, kept in the URL (null: none)
+	writeMode: null, // "replace": the next URL write replaces the entry (no undo step)
+	lastError: null, // of the last failed request
 };
 
 const stats = {
 	faces: null, vertices: null, // from the server's headers
 	triangles: 0, meshes: 0, sceneVertices: 0, // counted in the three.js scene
 	buildMs: null, encodeMs: null, cache: null, etag: null, key: null,
+	size: null, measures: {}, // from the glTF asset extras, in metres
 };
 
 let frameNext = true; // frame the camera on the first model of a recipe
@@ -78,7 +87,12 @@ const viewer = new Viewer( $( '#view' ), {
 	preserveDrawingBuffer: PRESERVE_DRAWING_BUFFER,
 } );
 const tree = new PartTree( $( '#parts' ), ( part ) => selectPart( part ) );
-const panel = new ParamPanel( $( '#panel' ), ( params, final ) => paramsChanged( params, final ) );
+const panel = new ParamPanel( $( '#panel' ), ( params, final ) => paramsChanged( params, final ), {
+	onPreset: ( preset ) => changeTo( { ...preset.params } ),
+	onVary: ( seed ) => vary( seed ),
+} );
+const pageHistory = new PageHistory( ( query ) => restore( query ) );
+const downloads = new Downloads( $, viewer, ( error ) => failed( error, 'download', null ) );
 
 function selectPart( part ) {
 
@@ -96,57 +110,22 @@ function selectPart( part ) {
 
 }
 
-function showStats() {
-
-	const n = ( value ) => ( value === null ? '–' : value.toLocaleString( 'en' ) );
-	const build = stats.buildMs === null ? ( stats.cache === 'hit' ? 'cached' : '–' ) : `${stats.buildMs.toFixed( 1 )} ms`;
-	$( '#stats' ).textContent = `${n( stats.faces )} faces · ${n( stats.vertices )} vertices · `
-		+ `${n( stats.triangles )} triangles · build ${build} · cache ${stats.cache ?? '–'}`;
-
-}
-
-/** Banner kind: "lost" (server gone, probing), "busy" (build still running) or "error". */
-function showBanner( kind, message ) {
-
-	const banner = $( '#banner' );
-	banner.className = kind;
-	banner.querySelector( '.message' ).textContent = message;
-	banner.hidden = false;
-
-}
-
-function hideBanner( kind ) {
-
-	if ( ! kind || $( '#banner' ).className === kind ) $( '#banner' ).hidden = true;
-
-}
-
 // ---------------------------------------------------------------------------------
-// URL state: ?recipe=<name>&<param>=<value>..., or ?key=<content key> (a model's
-// Content-Location stem), which opens that recipe with the key's parameters.
+// URL state (history.js): ?recipe=<name>&<param>=<value>...&seed=<n>, or ?key=<content
+// key> (a model's Content-Location stem), which opens that recipe with the key's
+// parameters. Going back or forward in the page's history restores an entry's state.
 
-function writeUrl() {
+function restore( query ) {
 
-	const query = new URLSearchParams( { recipe: state.recipe } );
-	for ( const field of state.fields ) query.set( field.name, String( state.params[ field.name ] ) );
-	history.replaceState( null, '', `${location.pathname}?${query}${location.hash}` );
+	const recipe = query.get( 'recipe' );
+	if ( recipe !== state.recipe ) {
 
-}
-
-/** Parameters named in `query` that parse for their field; the rest keep defaults. */
-function paramsFromQuery( defaults, query ) {
-
-	const params = { ...defaults };
-	const unreadable = [];
-	for ( const field of state.fields ) {
-
-		if ( ! query.has( field.name ) ) continue;
-		const value = parseFieldValue( field, query.get( field.name ) );
-		if ( value === undefined ) unreadable.push( `${field.name}=${query.get( field.name )}` );
-		else params[ field.name ] = value;
+		if ( state.recipes.some( ( r ) => r.name === recipe ) ) loadRecipe( recipe, { query, replace: true } );
+		return;
 
 	}
-	return { params, unreadable };
+	const { params } = paramsFromQuery( state.fields, state.params, query );
+	changeTo( params, { seed: parseSeed( query.get( 'seed' ) ?? '' ) ?? null, replace: true } );
 
 }
 
@@ -178,58 +157,44 @@ async function start() {
 	const notes = [];
 	if ( query.has( 'key' ) ) {
 
-		const linked = await linkedSource( query.get( 'key' ), notes );
-		if ( linked === undefined ) return;
-		if ( linked ) query = linked;
+		const key = query.get( 'key' );
+		try {
+
+			query = await linkedQuery( key ) ?? query;
+
+		} catch ( error ) {
+
+			setStatus( failed( error, 'start', start ) );
+			return;
+
+		}
+		if ( ! query.has( 'recipe' ) ) notes.push( `The server does not know the linked model ${key} (it may have restarted).` );
 
 	}
 	const wanted = query.get( 'recipe' );
 	const known = state.recipes.some( ( recipe ) => recipe.name === wanted );
 	if ( wanted && ! known ) notes.push( `The link names an unknown recipe "${wanted}".` );
-	await loadRecipe( known ? wanted : state.recipes[ 0 ]?.name, { query: known ? query : null, notes } );
+	await loadRecipe( known ? wanted : state.recipes[ 0 ]?.name, { query: known ? query : null, notes, replace: true } );
 
 }
 
 /**
- * The recipe and parameters behind a linked content key, as a query (?recipe=...&...);
- * null, with a note, for a key the server does not know; undefined when it failed.
+ * Open recipe `name`, its controls at the values in `query` (a link's), else the
+ * defaults; `replace`: the URL entry is replaced (the page's first state, or a
+ * restored one), else the new recipe is a step that undo goes back from.
  */
-async function linkedSource( key, notes ) {
-
-	try {
-
-		const source = await getModelSource( key );
-		const values = Object.entries( source.params ).map( ( [ name, value ] ) => [ name, String( value ) ] );
-		return new URLSearchParams( [ [ 'recipe', source.recipe ], ...values ] );
-
-	} catch ( error ) {
-
-		if ( error instanceof HttpError && error.status === 404 ) {
-
-			notes.push( `The server does not know the linked model ${key} (it may have restarted).` );
-			return null;
-
-		}
-		setStatus( failed( error, 'start', start ) );
-		return undefined;
-
-	}
-
-}
-
-/** Open recipe `name`, its controls at the values in `query` (a link's), else the defaults. */
-async function loadRecipe( name, { query = null, notes = [] } = {} ) {
+async function loadRecipe( name, { query = null, notes = [], replace = false } = {} ) {
 
 	if ( ! name ) return;
 	setStatus( 'loading' );
-	let recipe;
+	let recipe, presets;
 	try {
 
-		recipe = await getRecipe( name );
+		[ recipe, presets ] = await Promise.all( [ getRecipe( name ), getPresets( name ) ] );
 
 	} catch ( error ) {
 
-		setStatus( failed( error, 'recipe', () => loadRecipe( name, { query, notes } ) ) );
+		setStatus( failed( error, 'recipe', () => loadRecipe( name, { query, notes, replace } ) ) );
 		return;
 
 	}
@@ -242,10 +207,13 @@ async function loadRecipe( name, { query = null, notes = [] } = {} ) {
 	$( '#recipe-description' ).textContent = recipe.description ?? '';
 	state.fields = schemaFields( recipe.schema );
 	const defaults = Object.fromEntries( state.fields.map( ( field ) => [ field.name, field.default ] ) );
-	const { params, unreadable } = query ? paramsFromQuery( defaults, query ) : { params: defaults, unreadable: [] };
+	const { params, unreadable } = query ? paramsFromQuery( state.fields, defaults, query ) : { params: defaults, unreadable: [] };
 	state.params = params;
+	state.seed = parseSeed( query?.get( 'seed' ) ?? '' ) ?? null;
+	state.writeMode = replace ? 'replace' : null;
 	state.linkNotes = unreadable.length ? [ ...notes, `Ignored unreadable values in the link: ${unreadable.join( ', ' )}` ] : notes;
-	panel.build( recipe.title ?? recipe.name, state.fields, params );
+	panel.build( recipe.title ?? recipe.name, state.fields, params, { groups: recipe.schema.groups, presets } );
+	panel.tools.showSeed( state.seed );
 	panel.showErrors( new Map(), state.linkNotes );
 	send();
 
@@ -259,22 +227,60 @@ async function loadRecipe( name, { query = null, notes = [] } = {} ) {
 function paramsChanged( params, final ) {
 
 	state.params = params;
+	state.seed = null; // an edit leaves the variation
 	state.linkNotes = [];
 	if ( final ) send();
-	else queue.later( nextJob );
+	else queue.later( () => nextJob( false ) );
 
 }
 
-/** The job for the current state, as it is sent (the URL follows what was sent). */
-function nextJob() {
+/** Show and send `params` as one change (a preset, a variation of `seed`, a restored entry). */
+function changeTo( params, { seed = null, replace = false } = {} ) {
 
-	writeUrl();
+	panel.setValues( params );
+	panel.tools.showSeed( seed );
+	Object.assign( state, { params, seed, linkNotes: [], writeMode: replace ? 'replace' : null } );
+	send();
+
+}
+
+/**
+ * The job for the current state, as it is sent (the URL follows what was sent: a
+ * final change is an entry of the page's history, a provisional one its draft).
+ */
+function nextJob( final ) {
+
+	pageHistory.write( queryOf( state.recipe, state.fields, state.params, { seed: state.seed } ), {
+		final, replace: state.writeMode === 'replace',
+	} );
+	state.writeMode = null;
 	const body = JSON.stringify( state.params );
 	return { id: `${state.recipe}\n${body}`, recipe: state.recipe, body };
 
 }
 
-const send = () => queue.send( nextJob() );
+const send = () => queue.send( nextJob( true ) );
+
+/**
+ * Show a variation near the current parameters drawn from `seed`. A draw the
+ * recipe's rules refuse (422) is replaced by the seed's next draw, up to
+ * VARY_ATTEMPTS; an edit in the meantime ends the search.
+ */
+async function vary( seed ) {
+
+	const rng = mulberry32( seed );
+	const base = { ...state.params };
+	for ( let attempt = 0; attempt < VARY_ATTEMPTS; attempt += 1 ) {
+
+		const params = varyParams( state.fields, base, rng );
+		changeTo( params, { seed, replace: attempt > 0 } );
+		const outcome = await ready;
+		const refused = state.lastError instanceof HttpError && state.lastError.status === 422;
+		if ( outcome !== 'error' || ! refused || state.params !== params ) return;
+
+	}
+
+}
 
 async function generate( job ) {
 
@@ -302,7 +308,7 @@ async function generate( job ) {
 	document.body.classList.add( 'has-model' );
 	frameNext = false;
 	const { triangles, meshes, vertices: sceneVertices } = viewer.sceneStats();
-	Object.assign( stats, { triangles, meshes, sceneVertices } );
+	Object.assign( stats, { triangles, meshes, sceneVertices }, measuresOf( gltf.asset?.extras, viewer.bounds() ) );
 	const associations = gltf.parser.associations;
 	tree.show( gltf.scene, ( object ) => associations.get( object )?.nodes !== undefined );
 	selectPart( state.selectedPart ? tree.find( state.selectedPart ) : null );
@@ -311,8 +317,8 @@ async function generate( job ) {
 	panel.showErrors( new Map(), state.linkNotes );
 	hideBanner( 'error' );
 	hideBanner( 'busy' );
-	showStats();
-	updateDownloads();
+	$( '#stats' ).textContent = statsText( stats );
+	downloads.show( state.shown );
 	return 'ready';
 
 }
@@ -324,6 +330,7 @@ async function generate( job ) {
  */
 function failed( error, kind, retry ) {
 
+	state.lastError = error;
 	if ( error instanceof ServerBusy ) {
 
 		showBanner( 'busy', `The model is taking a while to build; trying again in ${error.retryAfter} s…` );
@@ -357,40 +364,6 @@ function showValidation( detail ) {
 }
 
 // ---------------------------------------------------------------------------------
-// Downloads: GET /api/models/<key>.<ext>, or a POST with ?format if the key is gone.
-
-function updateDownloads() {
-
-	for ( const format of DOWNLOAD_FORMATS ) {
-
-		const link = $( `#download-${format}` );
-		link.href = modelUrl( state.shown.key, format );
-		link.download = `${state.shown.recipe}-${String( state.shown.key ).slice( 0, 12 )}.${format}`;
-		link.removeAttribute( 'aria-disabled' );
-
-	}
-
-}
-
-async function download( format, link ) {
-
-	try {
-
-		const response = await fetchModel( state.shown, format );
-		const url = URL.createObjectURL( await response.blob() );
-		const save = Object.assign( document.createElement( 'a' ), { href: url, download: link.download } );
-		save.click();
-		setTimeout( () => URL.revokeObjectURL( url ), 60_000 );
-
-	} catch ( error ) {
-
-		failed( error, 'download', null );
-
-	}
-
-}
-
-// ---------------------------------------------------------------------------------
 // Controls outside the panel
 
 $( '#recipe' ).addEventListener( 'change', ( event ) => loadRecipe( event.target.value ) );
@@ -402,17 +375,6 @@ for ( const button of document.querySelectorAll( '[data-view]' ) ) {
 $( '#wireframe' ).addEventListener( 'change', ( event ) => viewer.setWireframe( event.target.checked ) );
 $( '#flat' ).addEventListener( 'change', ( event ) => viewer.setFlatShading( event.target.checked ) );
 $( '#banner .close' ).addEventListener( 'click', () => hideBanner( 'error' ) );
-for ( const format of DOWNLOAD_FORMATS ) {
-
-	const link = $( `#download-${format}` );
-	link.addEventListener( 'click', ( event ) => {
-
-		event.preventDefault();
-		if ( state.shown ) download( format, link );
-
-	} );
-
-}
 
 // ---------------------------------------------------------------------------------
 // Test hook
@@ -423,6 +385,7 @@ window.procmod = {
 	viewer,
 	panel,
 	tree,
+	history: pageHistory,
 	/** Resolves with "ready" or "error" once no request is out or pending. */
 	get ready() {
 

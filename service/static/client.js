@@ -86,10 +86,38 @@ export async function getRecipe( name ) {
 
 }
 
+/** GET /api/recipes/<name>/presets: its named parameter sets, [{name, params, key}]. */
+export async function getPresets( name ) {
+
+	return ( await request( api( `recipes/${encodeURIComponent( name )}/presets` ) ) ).json();
+
+}
+
 /** GET /api/models/<key>.json: what a content key stands for, {key, recipe, version, params}. */
 export async function getModelSource( key ) {
 
 	return ( await request( api( `models/${encodeURIComponent( key )}.json` ) ) ).json();
+
+}
+
+/**
+ * The recipe and parameters behind content key `key`, as a viewer query
+ * (?recipe=...&<param>=...); null when the server does not know the key (404).
+ */
+export async function linkedQuery( key ) {
+
+	try {
+
+		const source = await getModelSource( key );
+		const values = Object.entries( source.params ).map( ( [ name, value ] ) => [ name, String( value ) ] );
+		return new URLSearchParams( [ [ 'recipe', source.recipe ], ...values ] );
+
+	} catch ( error ) {
+
+		if ( error instanceof HttpError && error.status === 404 ) return null;
+		throw error;
+
+	}
 
 }
 

@@ -1,16 +1,22 @@
 // Parameter panel: turns a recipe's pydantic JSON schema into lil-gui controls over a
-// flat state object. Numbers become sliders (min, max, step, unit), integers integer
-// sliders, booleans checkboxes, enums dropdowns; each control carries its description
-// as a tooltip and `data-param="<field>"` for tests. Dragging reports provisional
-// changes; releasing, blurring or picking reports a final one. Validation messages
-// from the server are shown under the control they name.
+// flat state object, one folder per parameter group (the schema's `groups`, each
+// property's `group`; "Detail" starts folded). Numbers become sliders (min, max, step,
+// unit), integers integer sliders, booleans checkboxes, enums dropdowns; each control
+// carries its description as a tooltip and `data-param="<field>"` for tests, each
+// folder `data-group`. Above the folders: a preset menu, the seed and a "Vary" button
+// (tools.js). Dragging reports provisional changes; releasing, blurring or picking
+// reports a final one. Validation messages from the server are shown under the
+// control they name.
 
 import GUI from 'lil-gui';
+import { Tools } from './tools.js';
+
+const FOLDED = new Set( [ 'Detail' ] );
 
 /**
  * Flatten a pydantic v2 `model_json_schema()` into one descriptor per field.
  * @param {object} schema with `properties` and optional `$defs`
- * @returns {Array<{name, kind, title, description, unit, default, min, max, step, options}>}
+ * @returns {Array<{name, kind, title, description, unit, group, default, min, max, step, multipleOf, options}>}
  *   kind is "number" | "integer" | "boolean" | "enum" | "string"
  */
 export function schemaFields( schema ) {
@@ -58,10 +64,12 @@ export function schemaFields( schema ) {
 			title: prop.title ?? name,
 			description: prop.description ?? '',
 			unit: prop.unit ?? '',
+			group: prop.group ?? 'Parameters',
 			default: prop.default ?? fallback[ kind ],
 			min,
 			max,
 			step,
+			multipleOf: prop.multipleOf,
 			options: prop.enum,
 		};
 
@@ -90,25 +98,35 @@ export class ParamPanel {
 	 * @param {HTMLElement} container element the panel is placed in
 	 * @param {(params: object, final: boolean) => void} onChange called on every edit;
 	 *   final is false while a slider is being dragged or a number typed
+	 * @param {{onPreset: (preset: object) => void, onVary: (seed: number) => void}} actions
+	 *   of the tools above the folders (see tools.js)
 	 */
-	constructor( container, onChange ) {
+	constructor( container, onChange, actions ) {
 
 		this.container = container;
 		this.onChange = onChange;
+		this.actions = actions;
 		this.gui = null;
+		this.tools = null;
 		this.fields = [];
 		this.state = {};
 		this.controllers = new Map();
+		this.folders = new Map();
 
 	}
 
-	/** Replace the panel with controls for `fields`, starting from `values`. */
-	build( title, fields, values ) {
+	/**
+	 * Replace the panel with controls for `fields`, starting from `values`: the tools
+	 * (with `presets`), then one folder per group in `groups` order (the schema's
+	 * `groups`; groups it leaves out follow in field order).
+	 */
+	build( title, fields, values, { groups = [], presets = [] } = {} ) {
 
 		this.gui?.destroy();
 		this.fields = fields;
 		this.state = { ...values };
 		this.controllers.clear();
+		this.folders.clear();
 		this.gui = new GUI( { container: this.container, title } );
 		this.gui.domElement.id = 'param-panel';
 		this.general = document.createElement( 'div' );
@@ -116,8 +134,21 @@ export class ParamPanel {
 		this.general.id = 'param-errors';
 		this.general.hidden = true;
 		this.gui.$children.before( this.general );
+		this.tools = new Tools( this.gui, presets, this.actions );
+		this.tools.match( this.state );
 
-		for ( const field of fields ) this._addControl( field );
+		const order = [ ...new Set( [ ...groups, ...fields.map( ( field ) => field.group ) ] ) ];
+		for ( const group of order ) {
+
+			const members = fields.filter( ( field ) => field.group === group );
+			if ( members.length === 0 ) continue;
+			const folder = this.gui.addFolder( group );
+			folder.domElement.dataset.group = group;
+			if ( FOLDED.has( group ) ) folder.close();
+			this.folders.set( group, folder );
+			for ( const field of members ) this._addControl( folder, field );
+
+		}
 
 		const reset = this.gui.add( { reset: () => this.reset() }, 'reset' ).name( 'Reset to defaults' );
 		reset.domElement.id = 'reset-params';
@@ -142,9 +173,24 @@ export class ParamPanel {
 	/** Set every parameter to its default and report one final change. */
 	reset() {
 
-		Object.assign( this.state, this.defaults() );
-		this.controllers.forEach( ( controller ) => controller.updateDisplay() );
+		this.setValues( this.defaults() );
 		this.onChange( this.values, true );
+
+	}
+
+	/** Show `values` in the controls (and the preset they match) without reporting a change. */
+	setValues( values ) {
+
+		Object.assign( this.state, values );
+		this.controllers.forEach( ( controller ) => controller.updateDisplay() );
+		this.tools?.match( this.state );
+
+	}
+
+	/** Open every folder (or close the folded ones again), as a user would to see them all. */
+	openFolders( open = true ) {
+
+		for ( const [ group, folder ] of this.folders ) folder.open( open || ! FOLDED.has( group ) );
 
 	}
 
@@ -185,15 +231,15 @@ export class ParamPanel {
 
 	}
 
-	_addControl( field ) {
+	_addControl( folder, field ) {
 
 		let controller;
-		if ( field.kind === 'enum' ) controller = this.gui.add( this.state, field.name, field.options );
+		if ( field.kind === 'enum' ) controller = folder.add( this.state, field.name, field.options );
 		else if ( field.kind === 'number' || field.kind === 'integer' ) {
 
-			controller = this.gui.add( this.state, field.name, field.min, field.max, field.step );
+			controller = folder.add( this.state, field.name, field.min, field.max, field.step );
 
-		} else controller = this.gui.add( this.state, field.name );
+		} else controller = folder.add( this.state, field.name );
 
 		controller.name( field.title );
 		const root = controller.domElement;
@@ -216,7 +262,12 @@ export class ParamPanel {
 		root.title = `${field.description || field.title}${range}`;
 
 		controller.onChange( () => this.onChange( this.values, false ) );
-		controller.onFinishChange( () => this.onChange( this.values, true ) );
+		controller.onFinishChange( () => {
+
+			this.tools.match( this.state );
+			this.onChange( this.values, true );
+
+		} );
 		this.controllers.set( field.name, controller );
 
 	}

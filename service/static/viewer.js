@@ -2,7 +2,8 @@
 // model at a time (setContent / clear), frames the camera from the model's bounds,
 // draws a ground grid, toggles wireframe and flat shading, highlights a selected part
 // and picks parts under the pointer. It renders on demand only (no animation loop,
-// no damping), so a screenshot taken after `render()` is deterministic.
+// no damping), so a screenshot taken after `render()` is deterministic; `snapshot`
+// renders a larger PNG with a transparent background.
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
@@ -71,7 +72,9 @@ export class Viewer {
 
 		this.camera = new THREE.PerspectiveCamera( 40, 1, 0.01, 1000 );
 
-		this.renderer = new THREE.WebGLRenderer( { antialias: true, preserveDrawingBuffer } );
+		// alpha: the canvas can be transparent where nothing is drawn (snapshots); the
+		// view itself always draws its background colour
+		this.renderer = new THREE.WebGLRenderer( { antialias: true, alpha: true, preserveDrawingBuffer } );
 		this.renderer.setPixelRatio( Math.min( window.devicePixelRatio, 2 ) );
 		container.appendChild( this.renderer.domElement );
 
@@ -265,6 +268,42 @@ export class Viewer {
 	render() {
 
 		this.renderer.render( this.scene, this.camera );
+
+	}
+
+	/**
+	 * The current view as a PNG `scale` times the canvas's pixel size, with a
+	 * transparent background and no ground grid. The drawing buffer is enlarged, drawn
+	 * and encoded (toBlob reads the canvas at once) and restored in the same task, so
+	 * nothing shows on screen and preserveDrawingBuffer is not needed.
+	 * @returns {Promise<Blob>}
+	 */
+	snapshot( scale = 2 ) {
+
+		const { renderer, scene } = this;
+		const ratio = renderer.getPixelRatio();
+		const background = scene.background;
+		const grid = this.grid?.visible;
+		let blob;
+		try {
+
+			scene.background = null;
+			if ( this.grid ) this.grid.visible = false;
+			renderer.setClearColor( 0x000000, 0 );
+			renderer.setPixelRatio( ratio * scale ); // the buffer only: the CSS size stays
+			this.render();
+			blob = new Promise( ( resolve, reject ) => renderer.domElement.toBlob(
+				( png ) => ( png ? resolve( png ) : reject( new Error( 'the view could not be encoded' ) ) ), 'image/png' ) );
+
+		} finally {
+
+			scene.background = background;
+			if ( this.grid ) this.grid.visible = grid;
+			renderer.setPixelRatio( ratio );
+			this.render();
+
+		}
+		return blob;
 
 	}
 

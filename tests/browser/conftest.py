@@ -20,9 +20,10 @@ VIEWPORT = {"width": 1280, "height": 800}
 
 
 @pytest.fixture(scope="module")
-def server() -> Iterator[str]:
-    """Base URL of a ``python -m service`` on a free 127.0.0.1 port."""
-    with serve() as base:
+def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
+    """Base URL of a ``python -m service`` on a free 127.0.0.1 port, with a persistent
+    store of its own (not ~/.cache/procmod, whose files earlier runs wrote)."""
+    with serve({"PROCMOD_DATA_DIR": str(tmp_path_factory.mktemp("data"))}) as base:
         yield base
 
 

@@ -6,7 +6,8 @@ Shared by the browser tests (``conftest.py``) and ``scripts/render_gallery.py``.
 downloaded browser); `Console` collects what a page logs; `open_viewer` loads the
 page with its canvas kept readable and waits until it has settled; `canvas_png`
 and `canvas_pixels` capture the 3D view (no imaging library needed: pixels come
-from WebGL's ``readPixels``).
+from WebGL's ``readPixels``); `reveal` opens the folded folder of a parameter and
+`type_value` types into its number box.
 """
 
 from __future__ import annotations
@@ -166,6 +167,35 @@ def open_viewer(page: Page, url: str) -> str:
     returns "ready" or "error"."""
     page.goto(readable_canvas(url))
     return settled(page)
+
+
+def reveal(page: Page, field: str) -> None:
+    """Open the panel folder that holds ``field``'s control if it is folded (the "Detail"
+    group starts so), by clicking its title as a user would, and wait until it shows."""
+    page.evaluate(
+        """(name) => {
+            const control = document.querySelector(`[data-param="${name}"]`);
+            const folder = control.closest('[data-group]');
+            if (folder.classList.contains('lil-closed')) {
+                folder.querySelector(':scope > .lil-title').click();
+            }
+        }""",
+        field,
+    )
+    page.locator(f"[data-param={field}] .lil-widget").wait_for(state="visible")
+    page.wait_for_function(
+        """(name) => !document.querySelector(`[data-param="${name}"]`)
+            .closest('[data-group]').classList.contains('lil-transition')""",
+        arg=field,
+    )
+
+
+def type_value(page: Page, field: str, value: object) -> None:
+    """Type ``value`` into a parameter's number box and press Enter (a final change)."""
+    reveal(page, field)
+    box = page.locator(f"[data-param={field}] input")
+    box.fill(str(value))
+    box.press("Enter")
 
 
 def canvas_png(page: Page, path: Path | str | None = None) -> bytes:

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from harness import PRESERVE_DRAWING_BUFFER, open_viewer, settled, viewer_url
+from harness import PRESERVE_DRAWING_BUFFER, open_viewer, reveal, settled, type_value, viewer_url
 from playwright.sync_api import Page, expect
 
 from modellib import recipes
@@ -42,13 +42,6 @@ def state(page: Page) -> dict[str, Any]:
         " shown: window.procmod.state.shown && window.procmod.state.shown.params,"
         " selected: window.procmod.state.selectedPart}))"
     )
-
-
-def type_value(page: Page, field: str, value: object) -> None:
-    """Type ``value`` into a parameter's number box and press Enter (a final change)."""
-    box = page.locator(f"[data-param={field}] input")
-    box.fill(str(value))
-    box.press("Enter")
 
 
 def screen_box(page: Page, part: str) -> tuple[float, float, float, float]:
@@ -125,6 +118,7 @@ def test_moving_a_slider_changes_the_model(page, server, screenshot):
     before = stats(page)
     start = state(page)["params"]["leg_segments"]
 
+    reveal(page, "leg_segments")  # the Detail folder starts folded
     slider = page.locator("[data-param=leg_segments] .lil-slider").bounding_box()
     y = slider["y"] + slider["height"] / 2
     page.mouse.move(slider["x"] + 0.1 * slider["width"], y)
