@@ -18,6 +18,9 @@ const VIEWS = {
 };
 
 const HIGHLIGHT = new THREE.Color( 0x2f7dff );
+// One colour for every part (the hash #mono, or setMonochrome): at odd √2 levels the
+// parts' borders zig-zag, which part colours would show as shape.
+const MONOCHROME = new THREE.Color( 0xb4bac6 );
 const CLICK_SLOP_PX = 4;
 
 /** Free the geometries, materials and textures of the meshes under `object`. */
@@ -59,6 +62,7 @@ export class Viewer {
 		this.selected = null;
 		this.wireframe = false;
 		this.flatShading = false;
+		this.monochrome = location.hash.slice( 1 ).split( '&' ).includes( 'mono' );
 		this.view = 'threeQuarter';
 
 		this.scene = new THREE.Scene();
@@ -115,6 +119,7 @@ export class Viewer {
 			originals.add( node.material );
 			node.material = node.material.clone();
 			node.material.userData.emissive = node.material.emissive?.clone();
+			node.material.userData.color = node.material.color?.clone();
 
 		} );
 		originals.forEach( ( material ) => material.dispose() );
@@ -189,6 +194,14 @@ export class Viewer {
 	setFlatShading( on ) {
 
 		this.flatShading = on;
+		this._applyMaterialModes();
+		this.render();
+
+	}
+
+	setMonochrome( on ) {
+
+		this.monochrome = on;
 		this._applyMaterialModes();
 		this.render();
 
@@ -313,6 +326,8 @@ export class Viewer {
 
 			if ( ! node.isMesh ) return;
 			node.material.wireframe = this.wireframe;
+			const own = node.material.userData.color;
+			if ( own ) node.material.color.copy( this.monochrome ? MONOCHROME : own );
 			if ( node.material.flatShading !== this.flatShading ) {
 
 				node.material.flatShading = this.flatShading;
