@@ -4,9 +4,12 @@ Starts ``python -m service`` and Debian's Chromium exactly as the browser tests 
 (``tests/browser/harness.py``). Recipe figures are opened as shared links
 (``?recipe=human&belly=0.3``) and framed with the page's own view buttons; the
 figures that show several models in one scene, or models made directly with
-`modellib` (Figs. 2 and 8), are parsed by the page's viewer from GLB bytes and
-shown with ``window.procmod.viewer.setContent``. Panels are laid out and
-captioned on a 2D canvas in the page, so no imaging library is needed.
+`modellib` (the stages of Fig. 4, the subdivision levels of Fig. 2, the torsos of
+Fig. 8), are parsed by the page's viewer from GLB bytes and shown with
+``window.procmod.viewer.setContent``. Where part colours would be mistaken for
+shape (the zig-zag borders √2 subdivision leaves between parts at odd levels), a
+scene is drawn in one colour. Panels are laid out and captioned on a 2D canvas in
+the page, so no imaging library is needed.
 
     python scripts/render_gallery.py [--out DIR] [fig1 fig4 ...]
 
@@ -32,8 +35,10 @@ from harness import Console, launch, open_viewer, serve, viewer_url  # noqa: E40
 from playwright.sync_api import Page, sync_playwright  # noqa: E402
 
 from modellib import Model, recipes  # noqa: E402
-from modellib.curves import Bezier  # noqa: E402
 from modellib.export import export  # noqa: E402
+from modellib.recipes.blocks import extrude_segment, stand  # noqa: E402
+from modellib.recipes.human import SIDES, Footprints, HumanParams, Plan  # noqa: E402
+from modellib.recipes.torso import create_torso, torso_curves  # noqa: E402
 
 #: Hide the page's chrome so the 3D view fills the viewport (the panel size), also
 #: below the page's narrow-screen breakpoint.
@@ -43,11 +48,12 @@ main { display: block !important; }
 #stage { height: 100vh !important; }
 """
 FILL = 0.92  # the model's box spans this fraction of the view's half-width or half-height
+LOW_CAMERA = 8.0  # degrees above the horizon: low enough to see under the Luggage
 VIEW_BUTTONS = {"front": "#view-front", "side": "#view-side", "threeQuarter": "#view-three-quarter"}
 
 # In-page helpers, run with page.evaluate.
 SHOW_SCENE_JS = """
-async ({ items, lines, view, flat, grid }) => {
+async ({ items, lines, view, flat, grid, mono }) => {
     const THREE = await import('three');
     const { viewer } = window.procmod;
     const group = new THREE.Group();
@@ -90,19 +96,28 @@ async ({ items, lines, view, flat, grid }) => {
             polygonOffsetFactor: 1, polygonOffsetUnits: 1 });
     });
     viewer.setFlatShading(flat);
+    viewer.setMonochrome(mono);  // one colour for every part
     viewer.grid.visible = grid;
     viewer.setView(view);
 }
 """
 
 FIT_JS = """
-async (fill) => {
-    // Dolly the camera along its view line until the model's box spans `fill` of the
-    // view (perspective scales ~1/distance, so a few steps converge).
+async ({ fill, frame }) => {
+    // Aim at the centre of `frame` ({min, max}; default: the model's box), then dolly
+    // the camera along its view line until that box spans `fill` of the view
+    // (perspective scales ~1/distance, so a few steps converge).
     const THREE = await import('three');
     const { viewer } = window.procmod;
     const { camera, controls } = viewer;
-    const box = viewer.bounds();
+    const box = frame ? new THREE.Box3(new THREE.Vector3(...frame.min),
+        new THREE.Vector3(...frame.max)) : viewer.bounds();
+    if (frame) {
+        const shift = box.getCenter(new THREE.Vector3()).sub(controls.target);
+        camera.position.add(shift);
+        controls.target.add(shift);
+        camera.lookAt(controls.target);
+    }
     for (let step = 0; step < 4; step += 1) {
         camera.updateMatrixWorld();
         let extent = 0;
@@ -114,6 +129,22 @@ async (fill) => {
         }
         camera.position.lerp(controls.target, 1 - extent / fill);
     }
+    controls.update();
+}
+"""
+
+ORBIT_JS = """
+async ({ elevation, azimuth }) => {
+    // Swing the camera about its target to `elevation` degrees above the horizon (and
+    // `azimuth` degrees about y from +z, if given), keeping its distance.
+    const THREE = await import('three');
+    const { camera, controls } = window.procmod.viewer;
+    const sphere = new THREE.Spherical().setFromVector3(
+        camera.position.clone().sub(controls.target));
+    sphere.phi = Math.PI / 2 - THREE.MathUtils.degToRad(elevation);
+    if (azimuth !== null) sphere.theta = THREE.MathUtils.degToRad(azimuth);
+    camera.position.copy(controls.target).add(new THREE.Vector3().setFromSpherical(sphere));
+    camera.lookAt(controls.target);
     controls.update();
 }
 """
@@ -181,12 +212,19 @@ class Gallery:
         fill: float = FILL,
         flat: bool = False,
         grid: bool = True,
+        mono: bool = False,
+        elevation: float | None = None,
+        frame: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> None:
         """Show several models in one scene. Each item is ``{"recipe", "params"}`` (built
         by the service) or ``{"model"}`` (a `Model`; ``"edges": True`` draws its
         polygon edges), with optional ``position`` (3,) and ``turn`` (radians about
         y); ``lines`` are (n, 3) polylines drawn on top of everything. The camera
-        frames the scene from ``view`` and moves until it spans ``fill`` of the view."""
+        frames the scene from ``view`` (swung to ``elevation`` degrees above the
+        horizon, if given) and moves until it spans ``fill`` of the view (the box
+        ``frame``, ``(min (3,), max (3,))``, instead of the scene's, so that several
+        panels share one camera); ``mono`` draws every part in one colour (the viewer's
+        one-colour mode)."""
         self.page.set_viewport_size({"width": size[0], "height": size[1]})
         if not self.page.url.startswith(self.base):
             self.open(recipes.names()[0], size)
@@ -211,15 +249,26 @@ class Gallery:
                 "view": view,
                 "flat": flat,
                 "grid": grid,
+                "mono": mono,
             },
         )
-        self.page.evaluate(FIT_JS, fill)
+        if elevation is not None:
+            self.orbit(elevation)
+        box = None if frame is None else {"min": list(frame[0]), "max": list(frame[1])}
+        self.page.evaluate(FIT_JS, {"fill": fill, "frame": box})
 
-    def view(self, name: str) -> None:
-        """Frame the shown model from ``name`` with the page's toolbar button, then
-        move closer until it fills the view."""
+    def view(self, name: str, elevation: float | None = None) -> None:
+        """Frame the shown model from ``name`` with the page's toolbar button (then swing
+        the camera to ``elevation`` degrees above the horizon, if given) and move
+        closer until it fills the view."""
         self.page.locator(VIEW_BUTTONS[name]).click()
-        self.page.evaluate(FIT_JS, FILL)
+        if elevation is not None:
+            self.orbit(elevation)
+        self.page.evaluate(FIT_JS, {"fill": FILL, "frame": None})
+
+    def orbit(self, elevation: float, azimuth: float | None = None) -> None:
+        """Swing the camera about its target to ``elevation`` (and ``azimuth``) degrees."""
+        self.page.evaluate(ORBIT_JS, {"elevation": elevation, "azimuth": azimuth})
 
     def capture(self, caption: str) -> Panel:
         url = self.page.evaluate(
@@ -291,16 +340,16 @@ def fig1_arrangement(g: Gallery) -> None:
 
 
 def fig2_subdivision(g: Gallery) -> None:
-    """The human after 0, 1 and 3 levels of smooth √2 subdivision (its smooth_levels),
-    flat-shaded so the facets show."""
-    size = (260, 460)
+    """The quadruped (the paper's donkey) after 0, 1 and 3 levels of smooth √2
+    subdivision (its ``smooth_levels``), flat-shaded so the facets show and in one
+    colour: at odd levels the parts' borders zig-zag, which colours would show as shape."""
+    size = (360, 340)
     panels = []
     for levels in (0, 1, 3):
-        stats = g.open("human", size, smooth_levels=levels)
-        g.page.locator("#flat").check()
-        g.view("threeQuarter")
-        panels.append(g.capture(f"{levels} level{'s' * (levels != 1)} · {faces(stats['faces'])}"))
-    g.save("fig2_subdivision", "Fig. 2 · √2 subdivision: 0, 1 and 3 levels", panels)
+        model = recipes.build("quadruped", smooth_levels=levels)
+        g.scene(size, [{"model": model}], view="threeQuarter", flat=True, mono=True)
+        panels.append(g.capture(f"{levels} level{'s' * (levels != 1)} · {faces(model.num_faces)}"))
+    g.save("fig2_subdivision", "Fig. 2 · √2 subdivision of the donkey: 0, 1 and 3 levels", panels)
 
 
 def front_and_side(g: Gallery, recipe: str, name: str, title: str) -> None:
@@ -313,8 +362,63 @@ def front_and_side(g: Gallery, recipe: str, name: str, title: str) -> None:
     g.save(name, title, panels)
 
 
+def human_stages(p: HumanParams) -> list[tuple[str, Model]]:
+    """The stages of the human modeling process (paper Fig. 4), each a `Model`.
+
+    1. "block": Algorithm 2's torso (`create_torso`), before any shaping, at the height
+       the finished figure carries it.
+    2. "limbs extruded": the neck and head, the arms and the legs extruded from the
+       recipe's own footprints (`Footprints.on` the bare block), each segment in rings
+       of about one torso cell, with the recipe's `Plan` sizes, and nothing shaped.
+    3. "shaped": the recipe with every curve applied and no smoothing.
+    4. "smoothed": the recipe as built (its √2 levels).
+    """
+    plan = Plan.of(p)
+    size = (p.torso_width * plan.h, plan.torso_height, p.torso_depth * plan.h)
+    block, _, _ = create_torso(*size, p.torso_cells, bottom=plan.crotch)  # where it will be
+    model, torso, _ = create_torso(*size, p.torso_cells, bottom=plan.crotch)
+    feet = Footprints.on(torso, plan)
+
+    def grow(footprint, axis, segments) -> None:
+        cap, parent = footprint, None
+        for name, length in segments:
+            region = cap if parent is None else model.selection(parent) & cap
+            rings = max(1, round(length / plan.step))
+            cap = extrude_segment(model, region, np.multiply(axis, length), rings, name)
+            parent = name
+
+    grow(feet.head, (0, 1, 0), [("neck", plan.head.neck_length), ("head", plan.head.head_height)])
+    for side, out in zip(SIDES, (1, -1), strict=True):
+        arm = plan.arm
+        parts = [("arm", arm.upper), ("forearm", arm.fore), ("hand", arm.hand)]
+        grow(feet.arms[side], (out, 0, 0), [(f"{side}_{n}", v) for n, v in parts])
+        leg = plan.leg
+        parts = [("leg", leg.thigh), ("shin", leg.shin), ("foot", leg.ankle)]
+        grow(feet.legs[side], (0, -1, 0), [(f"{side}_{n}", v) for n, v in parts])
+    stand(model)
+    shaped = recipes.build("human", p.model_copy(update={"smooth_levels": 0}))
+    return [
+        ("block", block),
+        ("limbs extruded", model),
+        ("shaped", shaped),
+        ("smoothed", recipes.build("human", p)),
+    ]
+
+
 def fig4_human(g: Gallery) -> None:
-    front_and_side(g, "human", "fig4_human", "Fig. 4 · the human model, front and side")
+    """The stages of the human modeling process at the default parameters, from the
+    front: the torso block, the limbs extruded from it, the curves applied, and the
+    √2 smoothing; polygon edges drawn on the first three."""
+    size = (300, 460)
+    stages = human_stages(recipes.get("human").params())
+    final = stages[-1][1].vertices
+    frame = (final.min(axis=0).tolist(), final.max(axis=0).tolist())  # one camera for all
+    panels = []
+    for caption, model in stages:
+        item = {"model": model, "edges": caption != "smoothed"}
+        g.scene(size, [item], view="front", fill=0.86, frame=frame, grid=False)
+        panels.append(g.capture(f"{caption} · {faces(model.num_faces)}"))
+    g.save("fig4_human_stages", "Fig. 4 · the stages of the human model", panels)
 
 
 def fig5_human_variants(g: Gallery) -> None:
@@ -347,51 +451,54 @@ def fig6_egg_human(g: Gallery) -> None:
 
 
 def fig7_luggage(g: Gallery) -> None:
-    size = (400, 420)
+    """The Luggage with 4 and 8 legs, seen from just above the floor so that its legs
+    (the human's, scaled) show under the trunk."""
+    size = (400, 360)
     panels = []
     for legs in (4, 8):
         stats = g.open("luggage", size, num_legs=legs)
-        g.view("threeQuarter")
+        g.view("threeQuarter", elevation=LOW_CAMERA)
         panels.append(g.capture(f"{legs} legs · {faces(stats['faces'])}"))
     g.save("fig7_luggage", "Fig. 7 · the Luggage with 4 and 8 legs", panels)
 
 
-def fig8_curve_lod(g: Gallery) -> None:
-    """A torso box flat-subdivided 0..3 times, its sides shaped to one waist curve.
+def shaped_torso(cells: int) -> Model:
+    """The human's torso (`create_torso`, `torso_curves`) at the default sizes with
+    ``cells`` rows of cells: the same curves on a block of more or fewer vertices."""
+    p = recipes.get("human").params(torso_cells=cells)
+    plan = Plan.of(p)
+    model, torso, _ = create_torso(
+        p.torso_width * plan.h, plan.torso_height, p.torso_depth * plan.h, cells
+    )
+    torso_curves(model, torso, plan.shape)
+    return model
 
-    The box has the seed's torso size (0.398 × 0.611 × 0.288 m, width × height ×
-    depth) and 1 × 2 × 1 cells; each side is shaped to a quadratic Bézier waist
-    curve (drawn in red on the front face). More detail follows the curve closer.
-    """
-    size = (200, 320)
-    w, h, d = 0.398, 0.611, 0.288
-    right = Bezier([[w / 2, h / 2, 0], [w / 2 - 0.35 * w, 0, 0], [w / 2 - 0.1 * w, -h / 2, 0]])
-    left = Bezier(right.points * [-1, 1, 1])
-    ts = np.linspace(0, 1, 100)
-    front = [c(ts) + [0, 0, d / 2] for c in (right, left)]
+
+def fig8_curve_lod(g: Gallery) -> None:
+    """The human's torso shaped to its curves (Algorithm 3: waist, hips, chest, belly,
+    buttocks, round section, sloping shoulders) on blocks of 2, 4, 8 and 16 rows of
+    cells, from the front and the side, polygon edges drawn: the more vertices, the
+    closer the surface follows the curves."""
+    size = (210, 300)
     panels = []
-    for levels in range(4):
-        model = Model.box((w, h, d), cells=(1, 2, 1))
-        model.select(name="torso")  # a named part gets a colour of its own
-        model.subdivide(smoothness=0.0, levels=levels)
-        for curve in (right, left):
-            model.shape_to_curve(model.root, curve, (0, 0, 1), (1, 0, 0))
-        g.scene(
-            size, [{"model": model, "edges": True}], lines=front, view="front", fill=0.8, grid=False
-        )
-        panels.append(g.capture(f"{levels} level{'s' * (levels != 1)} · {faces(model.num_faces)}"))
-    g.save("fig8_curve_lod", "Fig. 8 · curve shaping at 4 levels of detail", panels)
+    for view in ("front", "side"):
+        for cells in (2, 4, 8, 16):
+            model = shaped_torso(cells)
+            item = {"model": model, "edges": True}
+            g.scene(size, [item], view=view, fill=0.8, grid=False, mono=True)
+            panels.append(g.capture(f"{cells} rows · {faces(model.num_faces)} · {view}"))
+    g.save("fig8_curve_lod", "Fig. 8 · the torso's curves at 4 levels of detail", panels, 4)
 
 
 #: figure name -> (the recipes it needs, renderer)
 FIGURES: dict[str, tuple[tuple[str, ...], Callable[[Gallery], None]]] = {
     "fig1": (("table", "chair", "luggage"), fig1_arrangement),
-    "fig2": (("human",), fig2_subdivision),
+    "fig2": (("quadruped",), fig2_subdivision),
     "fig4": (("human",), fig4_human),
     "fig5": (("human",), fig5_human_variants),
     "fig6": (("egg_human",), fig6_egg_human),
     "fig7": (("luggage",), fig7_luggage),
-    "fig8": ((), fig8_curve_lod),
+    "fig8": (("human",), fig8_curve_lod),
 }
 
 
