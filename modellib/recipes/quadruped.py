@@ -389,8 +389,8 @@ def build_quadruped(p: QuadrupedParams) -> Model:
     torso = model.selection("torso")
     body_curves(model, torso, p)
     leg = leg_spec(p)
-    for name, footprint in feet.legs.items():
-        create_leg(model, footprint, leg, name=name)
+    for name, footprint in feet.legs.items():  # toes numbered from the inside, mirrored
+        create_leg(model, footprint, leg, name=name, side=name.rsplit("_", 1)[1])
     base = float(feet.neck.bounding_box()[1][1])
     top = grow_neck(model, feet.neck, p)
     lean_neck(model, base, p)
