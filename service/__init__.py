@@ -12,7 +12,10 @@ Start it with ``procmod serve`` or ``python -m service``; the app comes from
 - ``worker``: the Celery app and its task, and the batch record it writes
 - ``flight``: `Tiers` (what a memory miss goes through) and the cross-replica `Flight`
 - ``store``: the local folder and Redis tiers, their records, the circuit breaker
-- ``builds``: the build side, `Builder` (face budget, worker pool) and `build_model`
+- ``builds``: the build side, `Builder` (estimates, admission, worker pool), `build_model`
+  and `export_model` (one build per key, frozen, encoded per format)
+- ``admission``, ``pool``: the bounded build queue (429s, per-client share, abandoned
+  builds dropped) and the healing, recycled, CPU-bounded worker pool
 - ``cache``, ``config``, ``errors``, ``limits``: the byte LRU, settings, exceptions and
   their answers, request-size and media-type limits
 - ``metrics``: the Prometheus figures every layer counts into

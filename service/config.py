@@ -41,6 +41,30 @@ class Settings(BaseSettings):
         "process", description="worker pool that runs the builds: process or thread"
     )
     build_workers: int = Field(2, ge=1, description="builds running at once, per uvicorn worker")
+    max_queued_builds: int = Field(
+        32, ge=0, description="builds waiting for a worker beyond those running (429 above)"
+    )
+    max_client_builds: int = Field(
+        8, ge=1, description="builds one client address may have queued or running (429 above)"
+    )
+    build_cpu_seconds: float = Field(
+        30.0,
+        ge=0,
+        description="CPU seconds one build may use in a process worker; parameter sets "
+        "estimated above it are refused (422); 0: no limit",
+    )
+    worker_max_builds: int = Field(
+        200, ge=0, description="builds a process worker runs before it is replaced (0: never)"
+    )
+    worker_max_rss: int = Field(
+        768 * 2**20,
+        ge=0,
+        description="resident bytes past which a process worker is replaced after its build "
+        "(0: never)",
+    )
+    read_timeout: float = Field(
+        5.0, gt=0, description="seconds a client has to send a request's headers, and its body"
+    )
     static_dir: Path = Field(STATIC_DIR, description="directory of the viewer served at /")
     data_dir: str = Field(
         "~/.cache/procmod",

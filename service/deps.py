@@ -31,6 +31,11 @@ def service(request: Request) -> ModelService:
     return request.app.state.service
 
 
+def client_address(request: Request) -> str:
+    """The address a request came from: what the per-client build limit counts."""
+    return request.client.host if request.client is not None else "unknown"
+
+
 def resolve_format(name: ModelFormat) -> Format:
     """The `Format` that ``?format=`` names."""
     return FORMATS[name.value]

@@ -1,14 +1,23 @@
 """The service's exceptions and their JSON answers: every failure says what was wrong, and where.
 
-`RejectedParamsError` (parameters the schema accepts but no build can honour)
-and `BuildTimeoutError` are raised by the build and HTTP sides; `add_handlers`
-maps them and the library's errors to statuses: 422 for invalid or unbuildable
-parameters, in FastAPI's field-level shape whose ``loc`` names the field (also
-for a recipe's cross-field check, when it raises `ParameterError`), 404 for an
-unknown recipe, 503 with ``Retry-After`` for a build over the timeout, and a
-JSON 500 for anything unexpected. `ERRORS` documents them in OpenAPI.
+`RejectedParamsError` (parameters the schema accepts but no build can honour),
+`BusyError`, `BuildTimeoutError` and `BuildCrashedError` are raised by the build
+and HTTP sides; `add_handlers` maps them and the library's errors to statuses:
+422 for invalid or unbuildable parameters, in FastAPI's field-level shape whose
+``loc`` names the field (also for a recipe's cross-field check, when it raises
+`ParameterError`), 404 for an unknown recipe, 429 with ``Retry-After`` when the
+build queue (or the client's share of it) is full, 503 with ``Retry-After`` for
+a build over the timeout or one that keeps stopping its worker, and a JSON 500
+that names nothing for anything unexpected (the exception goes to the log).
+
+Every answer is rendered by `SafeJSONResponse`: ASCII JSON, so that text the
+client sent (a lone surrogate such as ``"\\ud800"`` is valid JSON, but not
+UTF-8) comes back escaped instead of failing to encode. `ERRORS` documents the
+answers in OpenAPI.
 """
 
+import json
+import logging
 import math
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -16,11 +25,14 @@ from typing import Any
 from fastapi import FastAPI, Request
 from fastapi.encoders import jsonable_encoder
 from fastapi.exceptions import RequestValidationError
-from fastapi.responses import JSONResponse
+from fastapi.responses import JSONResponse, Response
 from pydantic import BaseModel
+from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from modellib.errors import ParameterError
 from modellib.recipes import UnknownRecipeError
+
+log = logging.getLogger(__name__)
 
 
 class RejectedParamsError(Exception):
@@ -41,6 +53,34 @@ class BuildTimeoutError(Exception):
     def __init__(self, retry_after: int):
         super().__init__(retry_after)
         self.retry_after = retry_after
+
+
+class BuildCrashedError(Exception):
+    """The build stopped its worker twice (killed, out of memory): a 503, retry later."""
+
+    def __init__(self, retry_after: int):
+        super().__init__(retry_after)
+        self.retry_after = retry_after
+
+
+class BusyError(Exception):
+    """The build queue, or this client's share of it, is full: a 429."""
+
+    def __init__(self, retry_after: int, msg: str):
+        super().__init__(retry_after, msg)
+        self.retry_after, self.msg = retry_after, msg
+
+
+class BuildAbandonedError(Exception):
+    """Every request waiting for a build left before it started; it never ran."""
+
+
+class SafeJSONResponse(JSONResponse):
+    """JSON in ASCII: whatever text a client sent is escaped, never an encoding error."""
+
+    def render(self, content: Any) -> bytes:
+        text = json.dumps(content, ensure_ascii=True, allow_nan=False, separators=(",", ":"))
+        return text.encode("ascii")
 
 
 _MODEL_LOCS = ((), ("body",))
@@ -69,11 +109,18 @@ class Error(BaseModel):
 ERRORS: dict[int, dict[str, Any]] = {
     400: {"model": Error, "description": "The body cannot be decoded (not UTF-8 text)."},
     404: {"model": Error, "description": "Unknown recipe or model key."},
+    408: {"model": Error, "description": "The request body did not arrive in time."},
     413: {"model": Error, "description": "Request body over the size limit."},
     415: {"model": Error, "description": "Request body is not JSON."},
+    429: {
+        "model": Error,
+        "description": "Too many builds queued (or queued by this client); retry later.",
+        "headers": {"Retry-After": {"schema": {"type": "integer"}, "description": "seconds"}},
+    },
     503: {
         "model": Error,
-        "description": "The build outlived the request timeout; it continues, retry later.",
+        "description": "The build outlived the request timeout (it continues), or keeps "
+        "stopping its worker; retry later.",
         "headers": {"Retry-After": {"schema": {"type": "integer"}, "description": "seconds"}},
     },
 }
@@ -92,34 +139,63 @@ def _finite(value: Any) -> Any:
 
 async def _invalid_request(request: Request, error: RequestValidationError) -> JSONResponse:
     items = [{**item, "loc": blamed_loc(item)} for item in error.errors()]
-    return JSONResponse({"detail": _finite(jsonable_encoder(items))}, status_code=422)
+    return SafeJSONResponse({"detail": _finite(jsonable_encoder(items))}, status_code=422)
+
+
+def rejection_detail(error: RejectedParamsError) -> list[dict[str, Any]]:
+    """The 422 items of a rejection: one per blamed field, else one at ``["body"]``."""
+    locs = [["body", name] for name in error.fields] or [["body"]]
+    return [{"type": error.kind, "loc": loc, "msg": error.msg} for loc in locs]
 
 
 async def _rejected_params(request: Request, error: RejectedParamsError) -> JSONResponse:
-    locs = [["body", name] for name in error.fields] or [["body"]]
-    detail = [{"type": error.kind, "loc": loc, "msg": error.msg} for loc in locs]
-    return JSONResponse({"detail": detail}, status_code=422)
+    return SafeJSONResponse({"detail": rejection_detail(error)}, status_code=422)
 
 
 async def _unknown_recipe(request: Request, error: UnknownRecipeError) -> JSONResponse:
-    return JSONResponse({"detail": str(error)}, status_code=404)
+    return SafeJSONResponse({"detail": str(error)}, status_code=404)
+
+
+def _retry(status: int, retry_after: int, detail: str) -> JSONResponse:
+    headers = {"Retry-After": str(retry_after)}
+    return SafeJSONResponse({"detail": detail}, status_code=status, headers=headers)
 
 
 async def _timeout(request: Request, error: BuildTimeoutError) -> JSONResponse:
-    return JSONResponse(
-        {
-            "detail": f"the build is taking longer than the request timeout; retry in "
-            f"{error.retry_after} s, when it will be cached"
-        },
-        status_code=503,
-        headers={"Retry-After": str(error.retry_after)},
+    detail = (
+        f"the build is taking longer than the request timeout; retry in "
+        f"{error.retry_after} s, when it will be cached"
+    )
+    return _retry(503, error.retry_after, detail)
+
+
+async def _crashed(request: Request, error: BuildCrashedError) -> JSONResponse:
+    detail = (
+        f"the build stopped its worker twice (out of memory, or killed); retry in "
+        f"{error.retry_after} s"
+    )
+    return _retry(503, error.retry_after, detail)
+
+
+async def _busy(request: Request, error: BusyError) -> JSONResponse:
+    return _retry(429, error.retry_after, error.msg)
+
+
+async def _abandoned(request: Request, error: BuildAbandonedError) -> JSONResponse:
+    return _retry(503, 1, "the build was cancelled before it started; retry")
+
+
+async def _http(request: Request, error: StarletteHTTPException) -> Response:
+    if error.status_code in (204, 304):
+        return Response(status_code=error.status_code, headers=error.headers)
+    return SafeJSONResponse(
+        {"detail": error.detail}, status_code=error.status_code, headers=error.headers
     )
 
 
 async def _internal(request: Request, error: Exception) -> JSONResponse:
-    return JSONResponse(
-        {"detail": f"internal error: {type(error).__name__}: {error}"}, status_code=500
-    )
+    log.error("unexpected error answering %s %s", request.method, request.url.path, exc_info=error)
+    return SafeJSONResponse({"detail": "internal error; it has been logged"}, status_code=500)
 
 
 def add_handlers(app: FastAPI) -> None:
@@ -128,4 +204,8 @@ def add_handlers(app: FastAPI) -> None:
     app.add_exception_handler(RejectedParamsError, _rejected_params)
     app.add_exception_handler(UnknownRecipeError, _unknown_recipe)
     app.add_exception_handler(BuildTimeoutError, _timeout)
+    app.add_exception_handler(BuildCrashedError, _crashed)
+    app.add_exception_handler(BusyError, _busy)
+    app.add_exception_handler(BuildAbandonedError, _abandoned)
+    app.add_exception_handler(StarletteHTTPException, _http)
     app.add_exception_handler(Exception, _internal)

@@ -1,18 +1,22 @@
 """One build per result across replicas, and the tiers a miss goes through.
 
-`Tiers.fetch` is what a miss of the in-process LRU runs: the local folder,
-then Redis, then a build under `Flight`, writing the result back to both. One
-fetch per (key, format) runs at a time in a process, so many local waiters are
-one Redis waiter.
+`Tiers.fetch` is what a miss of the in-process LRU runs: the bytes of that
+format from the local folder, then Redis; else the frozen model of the key
+(local folder, Redis, or one build under `Flight`), encoded in that format.
+A build encodes the format it was asked for and freezes the model, so the
+other formats of a key are encoded from it, never built again; everything is
+written back to both tiers. One fetch per (key, format) and one model per key
+run at a time in a process, so many local waiters are one Redis waiter.
 
 `Flight.run` is the cross-replica single flight (``wave2.md`` §5). Builds are
 pure functions of their key, so the lock only saves work: a lost or doubled
 lock costs one extra build, never a wrong answer, and everything fails open.
 
-- The owner takes ``pm1:lock:<key>:<format>`` with ``SET NX PX`` and a random
+- The owner takes ``pm1:lock:<key>`` (one lock per result, whatever the formats
+  asked for) with ``SET NX PX`` and a random
   token, renews it every third of its lifetime while it builds, shares the
   result, releases the lock by compare-and-delete, then publishes on
-  ``pm1:done:<key>:<format>``. If it dies, the lock expires.
+  ``pm1:done:<key>``. If it dies, the lock expires.
 - The others wait: one pattern subscription per process (``pm1:done:*``)
   wakes local futures; each waiter re-checks the shared bytes after
   registering, so no wake-up is lost, and polls with backoff (25 ms to 500 ms)
@@ -37,7 +41,7 @@ from modellib import export
 from modellib.recipes import Recipe
 
 from . import metrics
-from .builds import Builder, Built, KeyIndex
+from .builds import MODEL, Builder, Built, KeyIndex
 from .config import Settings
 from .errors import RejectedParamsError
 from .store import PREFIX, LocalStore, Record, RedisStore
@@ -93,7 +97,7 @@ class Flight:
         build: Callable[[], Awaitable[Built]],
         recheck: Callable[[], Awaitable[Built | None]],
     ) -> Built:
-        """The result ``name`` (``<key>:<format>``): ``build()`` here under the lock, or
+        """The result ``name`` (a key): ``build()`` here under the lock, or
         what another replica shared (``recheck()``, which may raise its failure).
 
         ``build`` must share its result before it returns.
@@ -289,6 +293,7 @@ class Tiers:
             else Flight(self.shared, settings.lock_seconds, 2 * settings.request_timeout, blocking)
         )
         self._inflight: dict[str, asyncio.Future[Built]] = {}
+        self._models: dict[str, asyncio.Future[tuple[Built, tuple[str, Built] | None]]] = {}
 
     @property
     def degraded(self) -> bool:
@@ -303,9 +308,15 @@ class Tiers:
         return "degraded" if self.shared.degraded else "ok"
 
     async def fetch(
-        self, recipe: Recipe, canonical: dict[str, Any], key: str, fmt: export.Format
+        self,
+        recipe: Recipe,
+        canonical: dict[str, Any],
+        key: str,
+        fmt: export.Format,
+        client: str | None = None,
     ) -> Built:
-        """The result of ``recipe`` at ``canonical`` as ``fmt``: stored, shared or built.
+        """The result of ``recipe`` at ``canonical`` as ``fmt``: stored, shared, encoded
+        from the stored model, or built (charged to ``client``).
 
         Raises `RejectedParamsError` as `Builder.build` does.
         """
@@ -313,51 +324,113 @@ class Tiers:
         name = f"{key}:{fmt.name}"
         task = self._inflight.get(name)
         if task is None:
-            task = asyncio.ensure_future(self._fetch(recipe, canonical, key, fmt, name))
+            task = asyncio.ensure_future(self._fetch(recipe, canonical, key, fmt, client))
             self._inflight[name] = task
             task.add_done_callback(lambda _: self._inflight.pop(name, None))
         return await asyncio.shield(task)
 
     async def _fetch(
-        self, recipe: Recipe, canonical: dict[str, Any], key: str, fmt: export.Format, name: str
+        self,
+        recipe: Recipe,
+        canonical: dict[str, Any],
+        key: str,
+        fmt: export.Format,
+        client: str | None,
     ) -> Built:
-        record = Record(recipe.name, canonical)
+        name = f"{key}:{fmt.name}"
+        built = await self._stored(name)
+        if built is not None:
+            return built
+        frozen, fresh = await self._model(recipe, canonical, key, fmt, client)
+        if fresh is not None and fresh[0] == fmt.name:
+            return fresh[1]  # the build encoded this format, and kept it
+        built = await self.builder.export(frozen, key, fmt, client)
+        await self._keep([(name, built)], Record(recipe.name, canonical))
+        return built
+
+    async def _stored(self, name: str) -> Built | None:
+        """``<key>:<format>`` from the local folder, else Redis (then kept locally)."""
         if self.local is not None:
             built = await asyncio.to_thread(self.local.get, name)
             _count("disk", built)
             if built is not None:
                 return built
-        if self.shared is None or self.flight is None:
-            built = await self.builder.build(recipe, canonical, key, fmt)
-            await self._keep_local(name, built, record)
-            return built
+        if self.shared is None:
+            return None
         built = await self.shared.get(name)
         _count("redis", built)
-        if built is None:
-
-            async def build() -> Built:
-                made = await self.builder.build(recipe, canonical, key, fmt)
-                await self.shared.put(name, made, record)
-                return made
-
-            built = await self.flight.run(name, build, lambda: self._shared(name))
-        await self._keep_local(name, built, record)
+        if built is not None and self.local is not None:
+            await asyncio.to_thread(self.local.put, name, built)
         return built
 
-    async def _shared(self, name: str) -> Built | None:
+    async def _model(
+        self,
+        recipe: Recipe,
+        canonical: dict[str, Any],
+        key: str,
+        fmt: export.Format,
+        client: str | None,
+    ) -> tuple[Built, tuple[str, Built] | None]:
+        """The frozen model of ``key`` (one build per key at a time, here and across
+        replicas), and the format this call's build encoded with it, if it built."""
+        task = self._models.get(key)
+        if task is not None:
+            return await asyncio.shield(task)
+        task = asyncio.ensure_future(self._make_model(recipe, canonical, key, fmt, client))
+        self._models[key] = task
+        task.add_done_callback(lambda _: self._models.pop(key, None))
+        return await asyncio.shield(task)
+
+    async def _make_model(
+        self,
+        recipe: Recipe,
+        canonical: dict[str, Any],
+        key: str,
+        fmt: export.Format,
+        client: str | None,
+    ) -> tuple[Built, tuple[str, Built] | None]:
+        model_name = f"{key}:{MODEL}"
+        frozen = await self._stored(model_name)
+        if frozen is not None:
+            return frozen, None
+        record = Record(recipe.name, canonical)
+        made: list[tuple[str, Built]] = []
+
+        async def build() -> Built:
+            frozen, built = await self.builder.build(recipe, canonical, key, fmt, client)
+            made.append((fmt.name, built))
+            await self._keep([(f"{key}:{fmt.name}", built), (model_name, frozen)], record)
+            return frozen
+
+        if self.flight is None:
+            frozen = await build()
+        else:
+            frozen = await self.flight.run(key, build, lambda: self._shared(model_name, key))
+            if not made:
+                await self._keep_local([(model_name, frozen)], record)
+        return frozen, (made[0] if made else None)
+
+    async def _shared(self, name: str, lock: str) -> Built | None:
         """The shared result, or None; raises the failure another replica shared."""
         built = await self.shared.get(name)
         if built is None:
-            error = await self.shared.get_error(name)
+            error = await self.shared.get_error(lock)
             if error is not None:
                 raise error
         return built
 
-    async def _keep_local(self, name: str, built: Built, record: Record) -> None:
+    async def _keep(self, results: list[tuple[str, Built]], record: Record) -> None:
+        """Keep results (``(<key>:<format>, built)``) here and share them (under Redis's
+        size policy)."""
+        await self._keep_local(results, record)
+        if self.shared is not None:
+            for name, built in results:
+                await self.shared.put(name, built, record)
+
+    async def _keep_local(self, results: list[tuple[str, Built]], record: Record) -> None:
         if self.local is not None:
-            key = name.partition(":")[0]
-            await asyncio.to_thread(self.local.put, name, built)
-            await asyncio.to_thread(self.local.put_record, key, record)
+            key = results[0][0].partition(":")[0]
+            await asyncio.to_thread(self.local.keep, results, key, record)
 
     async def find(self, key: str) -> tuple[Recipe, dict[str, Any]] | None:
         """The recipe and canonical parameters behind ``key``: from memory, the local

@@ -5,19 +5,23 @@ call. It names a result by `model_key` (a hash of recipe name, recipe version,
 library version and the canonical parameters) and one representation of it by
 `representation` (the key and the format: the file name of its content address,
 also its ETag); `ModelService.hit` is the hit path, synchronous and
-allocation-light: a 304 when ``If-None-Match`` names the representation, else
-the cached `Entry`, a response over precomputed headers (`without_body` for HEAD).
-`ModelService.respond` answers the hit, or waits for the `Builder` under the
-request timeout and caches the `Entry` per (key, format), one build per key at a
-time. `MODEL_RESPONSES` documents these answers in OpenAPI.
+allocation-light: a 304 when ``If-None-Match`` names the representation (``*``
+only for one that exists), else the cached `Entry`, a response over precomputed
+headers (`without_body` for HEAD). `ModelService.respond` answers the hit, or a
+refusal remembered for the key (`Rejections`), or waits for the `Tiers` under
+the request timeout (and while its client is connected) and caches the `Entry`
+per (key, format), one build per key at a time. `MODEL_RESPONSES` documents
+these answers in OpenAPI.
 """
 
 import asyncio
 import math
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Any
 
 from starlette.responses import Response
+from starlette.types import Receive
 
 from modellib import export
 from modellib.recipes import Recipe, model_key
@@ -25,9 +29,10 @@ from modellib.recipes import Recipe, model_key
 from .builds import Builder, Built, KeyIndex
 from .cache import ByteLRU
 from .config import Settings
-from .errors import BuildTimeoutError
+from .errors import BuildAbandonedError, BuildTimeoutError, RejectedParamsError
 from .flight import Tiers
 
+_REJECTION_ENTRIES = 4096  # keys whose refusal is answered again without a build
 CACHE_IMMUTABLE = b"public, max-age=31536000, immutable"
 CACHE_REVALIDATE = b"no-cache"
 
@@ -118,15 +123,20 @@ class Entry:
 
 
 def not_modified(
-    key: str, fmt: export.Format, if_none_match: str | None, cache_control: bytes
+    key: str,
+    fmt: export.Format,
+    if_none_match: str | None,
+    cache_control: bytes,
+    exists: bool = True,
 ) -> BytesResponse | None:
-    """A 304 when ``If-None-Match`` names this representation (or is ``*``), else None."""
+    """A 304 when ``If-None-Match`` names this representation, or is ``*`` and the
+    representation ``exists`` (RFC 9110: ``*`` matches any current one), else None."""
     if not if_none_match:
         return None
     tag = etag(key, fmt).decode()
     for candidate in if_none_match.split(","):
         candidate = candidate.strip().removeprefix("W/")
-        if candidate in ("*", tag):
+        if candidate == tag or (candidate == "*" and exists):
             headers = [
                 (b"etag", tag.encode()),
                 (b"content-location", location(key, fmt)),
@@ -134,6 +144,29 @@ def not_modified(
             ]
             return BytesResponse(b"", headers, status_code=304)
     return None
+
+
+class Rejections:
+    """The last `RejectedParamsError` of each key refused, answered again like a hit."""
+
+    def __init__(self, entries: int = _REJECTION_ENTRIES):
+        self.entries = entries
+        self._errors: OrderedDict[str, RejectedParamsError] = OrderedDict()
+
+    def get(self, key: str) -> RejectedParamsError | None:
+        return self._errors.get(key)
+
+    def put(self, key: str, error: RejectedParamsError) -> None:
+        self._errors[key] = error
+        self._errors.move_to_end(key)
+        if len(self._errors) > self.entries:
+            self._errors.popitem(last=False)
+
+
+async def _disconnected(receive: Receive) -> None:
+    """Return when the client has gone (``http.disconnect``), after its body was read."""
+    while (await receive())["type"] != "http.disconnect":
+        pass
 
 
 class ModelService:
@@ -151,6 +184,7 @@ class ModelService:
         self.timeout = settings.request_timeout
         self.builder = Builder(settings)
         self.index = KeyIndex()
+        self.rejections = Rejections()
         self.tiers = Tiers(settings, self.builder, self.index)
 
     @property
@@ -167,12 +201,13 @@ class ModelService:
     ) -> BytesResponse | None:
         """The answer that needs no build, or None on a miss (no await, no pool).
 
-        A 304 when ``If-None-Match`` names the result, else the cached 200.
+        A 304 when ``If-None-Match`` names the result (``*``: when it is cached), else
+        the cached 200.
         """
-        unchanged = not_modified(key, fmt, if_none_match, cache_control)
+        entry = self.cache.get((key, fmt.name))
+        unchanged = not_modified(key, fmt, if_none_match, cache_control, entry is not None)
         if unchanged is not None:
             return unchanged
-        entry = self.cache.get((key, fmt.name))
         return None if entry is None else entry.response(cache_control, hit=True)
 
     async def respond(
@@ -182,28 +217,60 @@ class ModelService:
         fmt: export.Format,
         if_none_match: str | None,
         cache_control: bytes = CACHE_REVALIDATE,
+        client: str | None = None,
+        receive: Receive | None = None,
     ) -> BytesResponse:
         """The answer for ``recipe`` at ``canonical`` parameters: the `hit`, else the build.
 
-        Raises `RejectedParamsError` (over the face budget, or parameters the
-        recipe rejects) and `BuildTimeoutError`.
+        ``client`` (the address) is charged for a new build; with ``receive``, a
+        client that hangs up stops waiting at once (a build nobody else waits for
+        is dropped if it has not started). Raises `RejectedParamsError` (over a
+        budget, or parameters the recipe rejects; remembered and raised again for
+        the same key), `BusyError`, `BuildTimeoutError` and `BuildCrashedError`.
         """
         key = model_key(recipe, canonical)
         answer = self.hit(key, fmt, if_none_match, cache_control)
         if answer is not None:
             return answer
+        rejected = self.rejections.get(key)
+        if rejected is not None:
+            raise rejected
         self.index.remember(key, recipe.name, canonical)
 
         async def create() -> Entry:
-            return Entry.make(key, fmt, await self.tiers.fetch(recipe, canonical, key, fmt))
+            built = await self.tiers.fetch(recipe, canonical, key, fmt, client)
+            return Entry.make(key, fmt, built)
 
-        try:
-            entry, hit = await asyncio.wait_for(
-                self.cache.get_or_create((key, fmt.name), create), self.timeout
-            )
-        except TimeoutError:
-            raise BuildTimeoutError(max(1, math.ceil(self.timeout))) from None
+        with self.builder.admission.waiting(key):
+            try:
+                entry, hit = await self._wait(
+                    self.cache.get_or_create((key, fmt.name), create), receive
+                )
+            except TimeoutError:
+                raise BuildTimeoutError(max(1, math.ceil(self.timeout))) from None
+            except RejectedParamsError as error:
+                self.rejections.put(key, error)
+                raise
         return entry.response(cache_control, hit)
+
+    async def _wait(self, work: Any, receive: Receive | None) -> Any:
+        """``await work`` under the request timeout, and while the client is there."""
+        if receive is None:
+            return await asyncio.wait_for(work, self.timeout)
+        task = asyncio.ensure_future(work)
+        gone = asyncio.ensure_future(_disconnected(receive))
+        try:
+            done, _ = await asyncio.wait(
+                {task, gone}, timeout=self.timeout, return_when=asyncio.FIRST_COMPLETED
+            )
+        finally:
+            gone.cancel()
+        if task in done:
+            return task.result()
+        task.cancel()
+        if gone in done:
+            raise BuildAbandonedError()  # nobody reads this answer
+        raise TimeoutError
 
     def lookup(self, key: str) -> tuple[Recipe, dict[str, Any]] | None:
         """The recipe and canonical parameters behind a key this process has seen."""

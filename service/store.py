@@ -186,6 +186,12 @@ class LocalStore:
         if self._nbytes > self.max_bytes:
             self._prune(int(self.max_bytes * 0.9))
 
+    def keep(self, results: list[tuple[str, Built]], key: str, record: Record) -> None:
+        """`put` each ``(name, built)`` of ``key`` and its record: one call, one thread hop."""
+        for name, built in results:
+            self.put(name, built)
+        self.put_record(key, record)
+
     def get_record(self, key: str) -> Record | None:
         return Record.loads(self._read(self._path(key, "json")))
 

@@ -15,7 +15,7 @@ from typing import Annotated, Any
 from fastapi import APIRouter, HTTPException, Path, Request, Response
 from pydantic import BaseModel
 
-from ..deps import service
+from ..deps import client_address, service
 from ..errors import ERRORS
 from ..responses import BY_EXTENSION, CACHE_IMMUTABLE, MODEL_RESPONSES, without_body
 
@@ -60,7 +60,13 @@ async def _model(key: str, ext: str, request: Request) -> Response:
         raise _unknown(key, ext)
     recipe, canonical = found
     return await models.respond(
-        recipe, canonical, fmt, request.headers.get("if-none-match"), CACHE_IMMUTABLE
+        recipe,
+        canonical,
+        fmt,
+        request.headers.get("if-none-match"),
+        CACHE_IMMUTABLE,
+        client=client_address(request),
+        receive=request.receive,
     )
 
 

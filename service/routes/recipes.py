@@ -20,7 +20,7 @@ from modellib.recipes import (
     model_key,
 )
 
-from ..deps import FormatQuery, ModelFormat, resolve_format, service
+from ..deps import FormatQuery, ModelFormat, client_address, resolve_format, service
 from ..errors import ERRORS, Error
 from ..responses import MODEL_RESPONSES
 
@@ -88,7 +88,12 @@ def _build_endpoint(recipe: Recipe):
         fmt = resolve_format(format)
         canonical = canonical_params(params if params is not None else recipe.Params())
         return await service(request).respond(
-            recipe, canonical, fmt, request.headers.get("if-none-match")
+            recipe,
+            canonical,
+            fmt,
+            request.headers.get("if-none-match"),
+            client=client_address(request),
+            receive=request.receive,
         )
 
     build.__doc__ = (
@@ -142,7 +147,7 @@ def recipe_router(recipes: Sequence[Recipe]) -> APIRouter:
             response_class=Response,
             responses={
                 **MODEL_RESPONSES,
-                **{status: ERRORS[status] for status in (400, 404, 413, 415, 503)},
+                **{status: ERRORS[status] for status in (400, 404, 408, 413, 415, 429, 503)},
             },
         )
 

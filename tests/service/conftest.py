@@ -86,6 +86,10 @@ TEST_SETTINGS = {
     "request_timeout": 60.0,
     "cache_bytes": 8 * 2**20,
     "build_pool": "thread",  # builds see the test recipes
+    # one test client fires dozens of distinct builds at once: the admission limits
+    # are tested on their own (tests/reliability)
+    "max_queued_builds": 1000,
+    "max_client_builds": 1000,
 }
 
 

@@ -60,7 +60,7 @@ async def test_process_pool_builds_the_same_bytes_and_replaces_a_dead_worker(mak
         assert by_process.status_code == by_thread.status_code == 200
         assert by_process.headers["etag"] == by_thread.headers["etag"]
         assert by_process.content == by_thread.content
-        broken = app.state.service.builder.pool
+        broken = app.state.service.builder.pool.executor
         workers = list(broken._processes.values())
         for worker in workers:
             os.kill(worker.pid, signal.SIGKILL)
@@ -68,4 +68,4 @@ async def test_process_pool_builds_the_same_bytes_and_replaces_a_dead_worker(mak
             worker.join(timeout=10)
         again = await processes.post(url, params={"format": "obj"}, json={})  # a new build
         assert again.status_code == 200 and again.headers["x-cache"] == "miss"
-        assert app.state.service.builder.pool is not broken
+        assert app.state.service.builder.pool.executor is not broken
