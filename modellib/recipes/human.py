@@ -37,8 +37,13 @@ from .torso import TorsoGrid, TorsoShape, create_torso, torso_curves, torso_grid
 
 MIN_TORSO_HEADS = 1.0  # the torso must stay at least a head tall
 MIN_FOOT_HEADS = 0.1  # the foot must reach at least this far in front of the ankle
-# Algorithm 1's selections on the bare torso, as ratios of its box
-HEAD_X, HEAD_Y = (0.175, 0.825), (0.99, 1.0)  # headSel: 17.5–82.5 %, 99–100 %
+ARM_ROOT = 2.0  # height of the arm's footprint (shoulder to armpit), in arm thicknesses
+# Algorithm 1's selections on the bare torso, as ratios of its box. The seed's headSel
+# takes x 17.5–82.5 %: 2 of its 4 columns at 6 cells but 20 of 32 at 48, so the neck
+# would widen with the detail; the middle half (25–75 %) is whole columns at every
+# level of detail (the width has an even number of columns, 4 or more; a multiple of 4
+# at the defaults), and the same half-width at each.
+HEAD_X, HEAD_Y = (0.25, 0.75), (0.99, 1.0)
 ARM_X = {"left": (0.99, 1.0), "right": (0.0, 0.01)}  # leftArmSel, rightArmSel
 LEG_X = {"left": (0.5, 1.0), "right": (0.0, 0.5)}  # leftLegSel, rightLegSel (y: 0–1 %)
 
@@ -63,7 +68,7 @@ class HumanParams(RecipeParams):
     upper_arm: float = fields.heads(1.3, 0.9, 1.7, "Upper arm, shoulder to elbow")
     forearm: float = fields.heads(1.1, 0.8, 1.5, "Forearm, elbow to wrist")
     hand: float = fields.heads(0.75, 0.5, 1.0, "Hand length")
-    arm_thickness: float = fields.heads(0.45, 0.25, 0.8, "Arm thickness at the shoulder")
+    arm_thickness: float = fields.heads(0.45, 0.35, 0.6, "Arm thickness at the shoulder")
     foot_length: float = fields.heads(1.15, 0.7, 1.5, "Foot length, heel to toe tips")
     foot_height: float = fields.heads(0.3, 0.15, 0.5, "Ankle height above the sole")
     num_toes: int = fields.num_toes(5)
@@ -87,6 +92,9 @@ class HumanParams(RecipeParams):
     smooth_levels: int = fields.smooth_levels(2, most=4)
     smoothness: float = fields.fraction(
         1.0, 0.0, 1.0, "Smoothing of those levels (0: flat, 1: smooth)", step=0.05
+    )
+    chest: float = fields.fraction(
+        1.0, 0.7, 1.25, "Chest in front of the centre line, fraction of the half-depth"
     )
 
     @property
@@ -172,8 +180,11 @@ class Plan:
         height = p.torso_heads * h
         grid = torso_grid(p.torso_width * h, height, p.torso_depth * h, p.torso_cells)
         step = height / grid.ny
-        rows = min(grid.ny, max(1, round(p.arm_thickness * h / step)))
-        cols = _centred_cells(grid.nz, p.arm_thickness * grid.nz / p.torso_depth)
+        # the arm grows from the torso's whole side, shoulder to armpit: twice its
+        # thickness tall (so its ring has 8 vertices or more from 6 cells up, and the
+        # same size in metres at every level of detail)
+        rows = min(grid.ny, max(1, round(ARM_ROOT * p.arm_thickness * h / step)))
+        cols = grid.nz
         crotch = p.height * p.leg_ratio
         shape = TorsoShape(
             waist=p.waist,
@@ -181,6 +192,7 @@ class Plan:
             belly=p.belly,
             buttocks=p.buttocks,
             shoulder_slope=p.shoulder_slope * h,
+            chest=p.chest,
         )
         head = HeadSpec(
             neck_length=p.neck_length * h,
@@ -264,14 +276,6 @@ def build_human(p: HumanParams) -> Model:
     return model
 
 
-def _centred_cells(n: int, want: float) -> int:
-    """Cells of a band centred in ``n`` cells: nearest to ``want``, same parity as n, >= 1."""
-    k = max(1, min(n, round(want)))
-    if (n - k) % 2:
-        k = k + 1 if k < n else k - 1
-    return max(k, 1)
-
-
 GROUPS = {
     "Body": ("height", "heads_tall"),
     "Torso": (
@@ -282,6 +286,7 @@ GROUPS = {
         "belly",
         "buttocks",
         "shoulder_slope",
+        "chest",
     ),
     "Head": ("neck_length", "neck_width", "head_width", "head_depth"),
     "Arms": ("upper_arm", "forearm", "hand", "arm_thickness"),

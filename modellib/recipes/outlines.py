@@ -79,11 +79,15 @@ class FootOutline(Stations):
 
 # fmt: off
 LEG = Outline(  # thigh, shin, ankle ring; reference: half the thigh's width at the hip
-    names=("hip", "upper thigh", "above the knee", "knee", "calf", "lower calf", "ankle", "sole"),
-    stations=((0, 0.0), (0, 0.36), (0, 0.8), (0, 1.0), (1, 0.24), (1, 0.56), (1, 1.0), (2, 1.0)),
-    sides=(1.0, 0.86, 0.66, 0.56, 0.62, 0.46, 0.36, 0.4),
-    front=(0.8, 0.82, 0.62, 0.56, 0.52, 0.42, 0.36, 0.4),
-    back=(0.9, 0.84, 0.64, 0.56, 0.72, 0.46, 0.36, 0.5),
+    # ANSUR II men: thigh 0.62 m (at the gluteal furrow), knee 0.39, calf 0.39, ankle 0.23;
+    # the knee is the narrowest between the thigh and the calf
+    names=("hip", "upper thigh", "mid-thigh", "above the knee", "knee", "calf",
+           "lower calf", "ankle", "sole"),
+    stations=((0, 0.0), (0, 0.12), (0, 0.45), (0, 0.82), (1, 0.02), (1, 0.3), (1, 0.62),
+              (1, 1.0), (2, 1.0)),
+    sides=(1.0, 0.94, 0.84, 0.68, 0.61, 0.74, 0.56, 0.41, 0.4),
+    front=(1.0, 1.2, 1.06, 0.8, 0.7, 0.7, 0.56, 0.4, 0.4),  # the ankle's front is the sole's
+    back=(1.0, 1.24, 1.08, 0.8, 0.68, 0.92, 0.64, 0.46, 0.5),
 )
 FOOT = FootOutline(
     names=("heel", "arch", "ball", "toe joints", "toe end"),
@@ -92,18 +96,22 @@ FOOT = FootOutline(
     top=(1.0, 1.0, 0.75, 0.62, 0.58),
 )
 ARM = Outline(  # T-pose: upper arm, forearm, hand (palm down); reference: half the thickness
-    names=("shoulder", "deltoid", "elbow", "forearm", "wrist", "palm", "fingertips"),
-    stations=((0, 0.0), (0, 0.45), (0, 1.0), (1, 0.35), (1, 1.0), (2, 0.45), (2, 1.0)),
-    sides=(1.05, 0.88, 0.7, 0.72, 0.45, 0.28, 0.18),  # thickness (y)
-    front=(1.0, 0.86, 0.7, 0.78, 0.5, 1.1, 0.9),  # width (z), the same to the back
-    back=(1.0, 0.86, 0.7, 0.78, 0.5, 1.1, 0.9),
+    # ANSUR II men: upper arm (biceps) 0.32 m, forearm 0.28 (its fullest, below the elbow),
+    # wrist 0.175; the deltoid caps the shoulder and the elbow is narrower than both
+    names=("shoulder", "deltoid", "upper arm", "elbow", "forearm", "wrist", "palm",
+           "fingertips"),
+    stations=((0, 0.0), (0, 0.2), (0, 0.55), (0, 1.0), (1, 0.25), (1, 1.0), (2, 0.45),
+              (2, 1.0)),
+    sides=(1.0, 1.4, 1.0, 0.74, 0.92, 0.43, 0.28, 0.18),  # thickness (y)
+    front=(1.0, 1.24, 1.04, 0.8, 1.02, 0.65, 0.9, 0.75),  # width (z), the same to the back
+    back=(1.0, 1.24, 1.04, 0.8, 1.02, 0.65, 0.9, 0.75),
 )
-NECK = Outline(  # the neck segment; reference: half the neck's width
+NECK = Outline(  # the neck segment; reference: half the neck's width (ANSUR II: 0.38 m round)
     names=("neck base", "mid-neck", "chin"),
     stations=((0, 0.0), (0, 0.5), (1, 0.0)),
-    sides=(1.3, 1.0, 1.0),
-    front=(1.3, 1.0, 1.0),
-    back=(1.3, 1.0, 1.0),
+    sides=(1.3, 1.07, 1.05),
+    front=(1.3, 1.07, 1.05),
+    back=(1.3, 1.07, 1.05),
 )
 HEAD = Outline(  # the head segment; reference: half the head's width / depth
     names=("jaw", "cheek", "temple", "crown", "top"),
@@ -130,7 +138,7 @@ class TorsoShape:
 
     waist: float = 0.72
     hips: float = 0.86
-    chest: float = 0.82
+    chest: float = 1.0
     belly: float = 0.0
     buttocks: float = 0.1
     shoulder_slope: float = 0.03
@@ -193,15 +201,20 @@ def torso_outline(shape: TorsoShape) -> TorsoOutline:
             widths=(shape.hips, shape.hips, shape.waist, shape.waist, 0.93, 1.0, 1.0),
         ),
         front=Profile(
-            names=("crotch", "lower belly", "belly", "chest", "upper chest", "neck base"),
-            stations=(0.0, 0.2, 0.42, 0.68, 0.82, 1.0),
-            widths=(0.45, 0.62 + belly * 1.2, 0.6 + belly * 2, chest, chest, 0.55),
+            # the chest's fullest at the nipple line (the second head mark, 3/4 up the
+            # torso), falling in under it to the belly and above it to the collarbones
+            names=("crotch", "lower belly", "belly", "under the chest", "chest",
+                   "upper chest", "neck base"),
+            stations=(0.0, 0.2, 0.42, 0.6, 0.75, 0.88, 1.0),
+            widths=(0.45, 0.62 + belly * 1.2, 0.6 + belly * 2, 0.62 + 0.2 * chest + belly,
+                    chest, 0.86 * chest, 0.5),
         ),
         back=Profile(
+            # the shoulder blades stand out behind the ribs, above the small of the back
             names=("crotch", "buttocks", "small of the back", "back", "shoulder blades",
-                   "neck base"),
-            stations=(0.0, 0.12, 0.38, 0.6, 0.8, 1.0),
-            widths=(0.55, 0.7 + seat * 2, 0.55, 0.58, 0.72, 0.6),
+                   "upper back", "neck base"),
+            stations=(0.0, 0.12, 0.38, 0.58, 0.78, 0.9, 1.0),
+            widths=(0.55, 0.7 + seat * 2, 0.55, 0.66, 0.84, 0.8, 0.55),
         ),
     )
     # fmt: on

@@ -13,6 +13,7 @@ says how many rings each segment gets (``rings``), which the face estimates use.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,16 +21,21 @@ import numpy as np
 from ..errors import EmptySelectionError, ParameterError
 from ..model import Model
 from ..selection import Selection
-from .blocks import extrude_segment, steps_for
+from .blocks import steps_for
 from .foot import FOOT_RINGS, foot_curves, foot_model, grow_foot, toe_faces_bound
-from .outlines import ARM, HEAD, LEG, NECK
-from .shaping import profile, stations
+from .outlines import ARM, HEAD, LEG, NECK, Mark
+from .shaping import profile, round_sections, stations
 
 # Fewest extrusion rings per segment, so every outline has rings to act on.
 HEAD_RINGS = (2, 5)  # neck, head
 ARM_RINGS = (2, 2, 3)  # upper arm, forearm, hand
 LEG_RINGS = (3, 3, 1)  # thigh, shin, ankle (always one ring)
 SIDES = ("left", "right")
+# Every limb first grows a short band from its parent (at most a quarter of its first
+# segment): a ring near the root at every level of detail, so the joint (crotch,
+# armpit, neck base) is shaped and smoothed alike from coarse to fine, and the
+# cross-section's flare from the parent's section to the ellipse has one length.
+ROOT_BAND = 0.025  # metres
 DOWN = (0.0, -1.0, 0.0)
 UP = (0.0, 1.0, 0.0)
 
@@ -44,12 +50,14 @@ class HeadSpec:
     head_width: float
     head_depth: float
 
-    def rings(self, step: float | None) -> tuple[int, int]:
+    def ring_lengths(self, step: float | None) -> list[np.ndarray]:
+        """The neck's and the head's rings (`ring_lengths`) for rings of about ``step``."""
+        lengths = (self.neck_length, self.head_height)
+        return ring_lengths(lengths, NECK.stations + HEAD.stations, step, HEAD_RINGS)
+
+    def rings(self, step: float | None) -> tuple[int, ...]:
         """Extrusion rings of the neck and the head for rings of about ``step``."""
-        return (
-            steps_for(self.neck_length, step, HEAD_RINGS[0]),
-            steps_for(self.head_height, step, HEAD_RINGS[1]),
-        )
+        return tuple(map(len, self.ring_lengths(step)))
 
 
 @dataclass(frozen=True)
@@ -65,9 +73,13 @@ class ArmSpec:
     def lengths(self) -> tuple[float, float, float]:
         return (self.upper, self.fore, self.hand)
 
+    def ring_lengths(self, step: float | None) -> list[np.ndarray]:
+        """The upper arm's, forearm's and hand's rings (`ring_lengths`)."""
+        return ring_lengths(self.lengths, ARM.stations, step, ARM_RINGS)
+
     def rings(self, step: float | None) -> tuple[int, ...]:
         """Extrusion rings of the upper arm, forearm and hand."""
-        return tuple(map(steps_for, self.lengths, (step,) * 3, ARM_RINGS))
+        return tuple(map(len, self.ring_lengths(step)))
 
 
 @dataclass(frozen=True)
@@ -100,10 +112,17 @@ class LegSpec:
             if not (math.isfinite(value) and value > 0):
                 raise ParameterError(name, f"must be a positive length, got {value!r}")
 
-    def rings(self, step: float | None) -> tuple[int, int, int]:
+    def ring_lengths(self, step: float | None) -> list[np.ndarray]:
+        """The thigh's, shin's and ankle's rings (`ring_lengths`; the ankle has one)."""
+        # a band above the ankle too: the ankle's ring keeps the footprint's section
+        # (the foot grows from its front), the shin is round down to the band
+        marks = (*LEG.stations, (1, 1 - root_band(self.shin) / self.shin))
+        rings = ring_lengths((self.thigh, self.shin), marks, step, LEG_RINGS[:2])
+        return [*rings, np.array([self.ankle])]
+
+    def rings(self, step: float | None) -> tuple[int, ...]:
         """Extrusion rings of the thigh, the shin and the ankle (always one)."""
-        lengths = (self.thigh, self.shin, 0.0)
-        return tuple(map(steps_for, lengths, (step,) * 3, LEG_RINGS))  # type: ignore[return-value]
+        return tuple(map(len, self.ring_lengths(step)))
 
     def faces(self, ring: int, front: int, step: float | None) -> int:
         """Upper estimate of the faces `create_leg` adds to a footprint whose rings add
@@ -116,6 +135,15 @@ class LegSpec:
 def ankle_depth(thickness: float) -> float:
     """Depth of the ankle ring at the sole for a leg of hip width ``thickness``."""
     return (LEG.front[-1] + LEG.back[-1]) * thickness / 2
+
+
+def off(part: Selection, other: Selection) -> Selection:
+    """``part``'s faces that share no vertex with ``other``'s."""
+    model = part.model
+    near = np.zeros(model.num_vertices, dtype=bool)
+    near[model.corners[np.repeat(other.face_mask(), model.face_sizes)]] = True
+    touching = np.logical_or.reduceat(near[model.corners], model.offsets[:-1])
+    return part.where(~touching)
 
 
 def within(model: Model, name: str, selection: Selection) -> Selection:
@@ -163,17 +191,70 @@ def _widen(r: tuple[float, float]) -> tuple[float, float]:
     return (max(0.0, lo - grow), min(1.0, hi + grow))
 
 
+def root_band(length: float) -> float:
+    """Length of a limb's root band for a first segment of ``length`` metres."""
+    return min(ROOT_BAND, 0.25 * length)
+
+
+def ring_lengths(
+    lengths: Sequence[float],
+    marks: Sequence[Mark],
+    step: float | None,
+    minima: Sequence[int],
+) -> list[np.ndarray]:
+    """Lengths of the extrusion rings of a limb's segments, (r_i,) per segment.
+
+    The rings break at every outline station (``marks``) and at the root band, so
+    each landmark (knee, calf, elbow, deltoid, ...) is sampled by a ring at every
+    level of detail; between breaks, rings of about ``step`` (None: one per interval).
+    Segment i gets at least ``minima[i]`` rings.
+    """
+    out = []
+    for i, length in enumerate(lengths):
+        cuts = [0.0, length, *(f * length for k, f in marks if k == i and 0 < f < 1)]
+        if i == 0:
+            cuts.append(root_band(length))
+        cuts = np.unique(np.round(cuts, 12))
+        gaps = np.diff(cuts)
+        gaps = gaps[gaps > 1e-9]
+        longest = length / minima[i]
+        reach = longest if step is None else min(step, longest)
+        rings = np.maximum(1, np.ceil(gaps / reach - 1e-9)).astype(int)
+        out.append(np.repeat(gaps / rings, rings))
+    return out
+
+
+def grow_limb(
+    model: Model,
+    footprint: Selection,
+    axis: tuple[float, float, float],
+    names: Sequence[str],
+    rings: Sequence[np.ndarray],
+) -> Selection:
+    """Segments named ``names`` extruded along ``axis`` in rings of ``rings`` (metres),
+    each segment a child of the one before; returns the first segment."""
+    direction = np.asarray(axis, dtype=np.float64)
+    cap, parent = footprint, None
+    for name, lengths in zip(names, rings, strict=True):
+        region = cap if parent is None else within(model, parent, cap)
+        cap = model.extrude(region, direction * lengths[0], label=name)
+        for length in lengths[1:]:
+            cap = model.extrude(cap, direction * length)
+        parent = name
+    return model.selection(names[0])
+
+
 # ---- createHead ------------------------------------------------------------------------
 
 
 def grow_head(
     model: Model, footprint: Selection, head: HeadSpec, *, step: float | None, name: str, neck: str
 ) -> Selection:
-    """A neck (named ``neck``) and a head (``name``, its child) extruded up from ``footprint``."""
-    neck_rings, head_rings = head.rings(step)
-    cap = extrude_segment(model, footprint, (0, head.neck_length, 0), neck_rings, neck)
-    extrude_segment(model, within(model, neck, cap), (0, head.head_height, 0), head_rings, name)
-    return model.selection(neck)
+    """A neck (named ``neck``) and a head (``name``, its child) extruded up from ``footprint``,
+    with rings at the outlines' stations; the neck and head are rounded (`round_sections`)."""
+    limb = grow_limb(model, footprint, UP, (neck, name), head.ring_lengths(step))
+    round_sections(model, limb, limb, UP, blend=root_band(head.neck_length))
+    return limb
 
 
 def head_curves(model: Model, neck: Selection, head: HeadSpec) -> None:
@@ -217,14 +298,13 @@ def create_head(
 def grow_arm(
     model: Model, footprint: Selection, arm: ArmSpec, out: float, *, step: float | None, prefix: str
 ) -> Selection:
-    """Upper arm, forearm and hand extruded along ``out`` · x, each a child of the last."""
-    cap, parent = footprint, None
-    parts = zip(("arm", "forearm", "hand"), arm.lengths, arm.rings(step), strict=True)
-    for part, length, rings in parts:
-        region = cap if parent is None else within(model, parent, cap)
-        cap = extrude_segment(model, region, (out * length, 0, 0), rings, prefix + part)
-        parent = prefix + part
-    return model.selection(prefix + "arm")
+    """Upper arm, forearm and hand extruded along ``out`` · x, each a child of the last,
+    with rings at the outline's stations; the upper arm and forearm are rounded."""
+    names = tuple(prefix + part for part in ("arm", "forearm", "hand"))
+    limb = grow_limb(model, footprint, (out, 0.0, 0.0), names, arm.ring_lengths(step))
+    hand = model.selection(names[2])
+    round_sections(model, limb - hand, limb, (out, 0, 0), blend=root_band(arm.upper))
+    return limb
 
 
 def arm_curves(model: Model, limb: Selection, arm: ArmSpec, out: float) -> None:
@@ -270,13 +350,14 @@ def create_arm(
 def grow_leg(
     model: Model, footprint: Selection, leg: LegSpec, *, step: float | None, name: str, prefix: str
 ) -> Selection:
-    """Thigh (named ``name``), shin and ankle ring (``{prefix}foot``) extruded down."""
-    thigh, shin, ankle = leg.rings(step)
-    shin_name, foot_name = prefix + "shin", prefix + "foot"
-    cap = extrude_segment(model, footprint, (0, -leg.thigh, 0), thigh, name)
-    cap = extrude_segment(model, within(model, name, cap), (0, -leg.shin, 0), shin, shin_name)
-    extrude_segment(model, within(model, shin_name, cap), (0, -leg.ankle, 0), ankle, foot_name)
-    return model.selection(name)
+    """Thigh (named ``name``), shin and ankle ring (``{prefix}foot``) extruded down, with
+    rings at the outline's stations; the thigh and shin are rounded."""
+    names = (name, prefix + "shin", prefix + "foot")
+    limb = grow_limb(model, footprint, DOWN, names, leg.ring_lengths(step))
+    foot = model.selection(names[2])
+    above_ankle = limb - foot
+    round_sections(model, off(above_ankle, foot), limb, DOWN, blend=root_band(leg.thigh))
+    return limb
 
 
 def leg_curves(model: Model, limb: Selection, footprint: Selection, leg: LegSpec) -> None:

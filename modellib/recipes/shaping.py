@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 import numpy as np
+from scipy.spatial import ConvexHull
 
 from ..curves import BSpline, Curve
 from ..model import Model
@@ -85,9 +86,9 @@ def profile(
     t : (n,) stations, fractions of the selection's extent along ``axis`` from the root
     outline : cross-axis index -> ``(plus (n,), minus (n,))`` distances in metres of the
         outline from the centre line on the + and - side of that axis
-    keep_root : replace the first station's distances by the selection's extent, so
-        the root ring, shared with the parent part (and between two legs at the
-        crotch), does not move
+    keep_root : replace the first station's distances by the selection's extent, and
+        leave the root ring (the vertices the selection shares with the rest of the
+        model: the parent part, and the other leg at the crotch) where it is
     """
     a_vec = np.asarray(axis, dtype=np.float64)
     a = int(np.argmax(np.abs(a_vec)))
@@ -95,6 +96,7 @@ def profile(
     centre = (lo + hi) / 2
     root = lo[a] if a_vec[a] > 0 else hi[a]
     along = root + np.sign(a_vec[a]) * np.asarray(t, dtype=np.float64) * (hi[a] - lo[a])
+    moved = off_root(model, selection) if keep_root else selection
     for b, sides in outline.items():
         k = 3 - a - b
         extents = (hi[b] - centre[b], centre[b] - lo[b])
@@ -105,6 +107,190 @@ def profile(
             if keep_root:
                 points[0, b] = centre[b] + sign * extent
             curve = BSpline(points, degree=DEGREE)
-            shape_side(
-                model, selection, curve, AXIS[k], AXIS[b], side=sign * AXIS[b], centre=centre[b]
-            )
+            shape_side(model, moved, curve, AXIS[k], AXIS[b], side=sign * AXIS[b], centre=centre[b])
+    if moved is not selection:
+        moved.release()
+
+
+def off_root(model: Model, part: Selection) -> Selection:
+    """``part``'s faces that share no vertex with a face outside it."""
+    sizes = model.face_sizes
+    inside = part.face_mask()
+    shared = np.zeros(model.num_vertices, dtype=bool)
+    shared[model.corners[np.repeat(~inside, sizes)]] = True
+    touching = np.logical_or.reduceat(shared[model.corners], model.offsets[:-1])
+    return part.where(inside & ~touching)
+
+
+# ---- round cross-sections (wave 2 §3) ----------------------------------------------------
+
+SECTION_POINTS = 33  # samples of a section curve (a polyline: degree-1 B-spline)
+DISC_KINK = 2**-0.5  # the second pass's curve turns flat here (see `disc_factors`)
+MIN_REACH = 0.2  # of the half-extent: the least reach of a section across its centre
+
+
+def disc_factors(q: np.ndarray, weight: float) -> tuple[np.ndarray, np.ndarray]:
+    """The two passes' scale factors at normalised cross coordinates ``q`` (n,).
+
+    The first pass scales one cross axis by ``P(r) = sqrt(1 - r²/2)`` at normalised
+    ``r`` on the other, the second scales the other by ``Q(s') = sqrt(1 - s'²)`` for
+    ``|s'| <= 1/√2`` and ``1/√2`` beyond; together they send the square [-1, 1]² onto
+    the unit disc and its boundary onto the circle (the sides s = ±1 land at
+    s' = sqrt(1 - r²/2) >= 1/√2, where Q = 1/√2 closes them). ``weight`` in [0, 1]
+    blends each factor with the identity: 1 - w (1 - P).
+    """
+    first = np.sqrt(1 - 0.5 * q**2)
+    second = np.where(np.abs(q) <= DISC_KINK, np.sqrt(np.clip(1 - q**2, 0.5, 1)), DISC_KINK)
+    return 1 - weight * (1 - first), 1 - weight * (1 - second)
+
+
+def ring_distances(
+    model: Model, part: Selection, limb: Selection, a: int, sign: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The root ring of a prism grown along axis ``a`` (direction ``sign``) and how far
+    each vertex lies from it.
+
+    Returns
+    -------
+    root : (k,) int64 ``part``'s vertices on faces outside ``limb``
+    distance : (V,) float64 for each of ``part``'s vertices, its distance along the axis
+        from the root vertex it was extruded from (same cross coordinates, which
+        extrusion along the axis keeps exactly); +inf for a cap vertex extruded from
+        inside the footprint, NaN for vertices outside ``part``
+    """
+    v = model.vertices
+    sizes = model.face_sizes
+    in_part = np.zeros(len(v), dtype=bool)
+    in_part[model.corners[np.repeat(part.face_mask(), sizes)]] = True
+    outside = np.zeros(len(v), dtype=bool)
+    outside[model.corners[np.repeat(~limb.face_mask(), sizes)]] = True
+    ids = np.flatnonzero(in_part)
+    root = np.flatnonzero(in_part & outside)
+    cross = [i for i in range(3) if i != a]
+    rows = np.concatenate([v[root][:, cross], v[ids][:, cross]])
+    _, key = np.unique(rows, axis=0, return_inverse=True)
+    key = key.ravel()
+    origin = np.full(len(rows), -1)
+    origin[key[: len(root)]] = root
+    found = origin[key[len(root) :]]
+    distance = np.full(len(v), np.nan)
+    distance[ids] = np.where(found >= 0, sign * (v[ids, a] - v[np.maximum(found, 0), a]), np.inf)
+    return root, distance
+
+
+def section_extents(points: np.ndarray, across: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Where lines ``y = across`` (n,) leave the convex hull of ``points`` (k, 2):
+    ``(lowest x (n,), highest x (n,))``."""
+    hull = points[ConvexHull(points).vertices]
+    across = np.clip(across, hull[:, 1].min(), hull[:, 1].max())
+    p, q = hull, np.roll(hull, -1, axis=0)
+    y0, y1 = p[:, 1][:, None], q[:, 1][:, None]
+    t = (across[None, :] - y0) / np.where(y1 == y0, np.inf, y1 - y0)
+    hit = (np.minimum(y0, y1) <= across + 1e-12) & (across - 1e-12 <= np.maximum(y0, y1))
+    x = p[:, 0][:, None] + np.clip(t, 0, 1) * (q[:, 0] - p[:, 0])[:, None]
+    flat = (y1 == y0) & hit  # an edge along the line: both its ends
+    lows = np.where(hit, x, np.inf).min(axis=0)
+    highs = np.where(hit, x, -np.inf).max(axis=0)
+    lows = np.minimum(lows, np.where(flat, np.minimum(p[:, 0], q[:, 0])[:, None], np.inf).min(0))
+    highs = np.maximum(highs, np.where(flat, np.maximum(p[:, 0], q[:, 0])[:, None], -np.inf).max(0))
+    return lows, highs
+
+
+def round_sections(
+    model: Model, part: Selection, limb: Selection, axis: Sequence[float], blend: float
+) -> None:
+    """Shape every ring of a limb's ``part`` to an ellipse with the curve tool (wave 2 §3).
+
+    The part is a prism grown along ``axis`` from its root ring, so every ring has
+    the root's section. With the section's bounding box (centre c, half-extents
+    A_m, A_o along the cross axes m and o), each ring is shaped as a slab, projecting
+    along the limb's axis, in two passes of proportional shaping: m scaled at each o
+    so that the section's edges reach c ± A_m there (a trapezoid becomes its box)
+    and then by ``P`` (`disc_factors`), then o by ``Q`` at each new m. That sends the
+    box onto the inscribed ellipse and its inside onto the ellipse's inside, with no
+    fold. m is the axis whose extent varies along the other (either, for a box).
+
+    The root ring (on the parent) stays; rings closer to it than ``blend`` metres are
+    rounded in proportion to their distance, so the flare from the parent's section
+    to the ellipse is equally long at every level of detail. Rings at one distance
+    form a slab; slab k holds the faces whose rings all lie at least as far as ring
+    k and is scaled by the ratio of its factor to the previous slab's, so each ring
+    ends with its own.
+
+    Parameters
+    ----------
+    model : the model holding the limb
+    part : Selection of the faces to round (for an arm: the upper arm and forearm)
+    limb : the whole limb; ``part``'s vertices on faces outside it are the root ring
+    axis : (3,) coordinate unit vector from the root to the tip
+    blend : metres from the root over which the rounding ramps up (> 0)
+    """
+    a_vec = np.asarray(axis, dtype=np.float64)
+    a = int(np.argmax(np.abs(a_vec)))
+    root, distance = ring_distances(model, part, limb, a, float(np.sign(a_vec[a])))
+    lo, hi = part.bounding_box()
+    centre, half = (lo + hi) / 2, (hi - lo) / 2
+    m, o = _first_axis(model.vertices[root], a, centre, half)
+    q = np.union1d(np.linspace(-1.0, 1.0, SECTION_POINTS), (-DISC_KINK, DISC_KINK))
+    lows, highs = section_extents(model.vertices[root][:, [m, o]], centre[o] + q * half[o])
+    # (a footprint on a curved parent may not reach far across its box's centre line
+    # on every line: stretch such lines at most 1/MIN_REACH times)
+    reach = {1.0: highs - centre[m], -1.0: centre[m] - lows}
+    stretch = {k: half[m] / np.maximum(r, MIN_REACH * half[m]) for k, r in reach.items()}
+    slabs = _slabs(model, part, np.clip(distance / blend, 0.0, 1.0))
+    for step, (moved, across) in enumerate(((m, o), (o, m))):
+        previous = {1.0: np.ones_like(q), -1.0: np.ones_like(q)}
+        for slab, w in slabs:
+            factor = {}
+            for sign in (1.0, -1.0):
+                full = disc_factors(q, 1.0)[step] * (stretch[sign] if step == 0 else 1.0)
+                factor[sign] = 1 - w * (1 - full)
+            _scale_section(model, slab, a, moved, across, q, factor, previous, centre, half)
+            previous = factor
+    for slab, _ in slabs:
+        slab.release()
+
+
+def _first_axis(root: np.ndarray, a: int, centre: np.ndarray, half: np.ndarray) -> tuple[int, int]:
+    """``(m, o)``: the cross axes such that every line of constant o crosses the section
+    (the root's hull) over as much of its m-extent as possible, ends included; the
+    first pass stretches m along those lines to the section's box."""
+    best = None
+    for m, o in ([k for k in range(3) if k != a], [k for k in range(3) if k != a][::-1]):
+        lows, highs = section_extents(root[:, [m, o]], centre[o] + np.linspace(-1, 1, 9) * half[o])
+        cover = float(np.min(highs - lows)) / (2 * half[m])
+        if best is None or cover > best[0] + 1e-9:
+            best = (cover, m, o)
+    return best[1], best[2]
+
+
+def _slabs(model: Model, part: Selection, weight: np.ndarray) -> list[tuple[Selection, float]]:
+    """The nested slabs of `round_sections`: for each distinct ring weight w > 0, the
+    faces of ``part`` whose vertices all weigh at least w, with w."""
+    levels = np.unique(np.round(weight[weight > 0], 9))
+    known = np.nan_to_num(weight, nan=-1.0)[model.corners]
+    starts = model.offsets[:-1]
+    return [(part.where(np.logical_and.reduceat(known >= w - 1e-9, starts)), w) for w in levels]
+
+
+def _scale_section(model, slab, a, moved, across, q, factor, previous, centre, half) -> None:
+    """Scale ``slab``'s vertices along axis ``moved`` about ``centre`` by
+    ``factor[side] / previous[side]`` (n,) on each side, given at normalised coordinates
+    ``q`` (n,) along ``across``: one proportional shaping per side, projecting along
+    the limb's axis ``a``."""
+    lo, hi = slab.bounding_box()
+    for sign, extreme in ((1.0, hi[moved]), (-1.0, lo[moved])):
+        points = np.zeros((len(q), 3))
+        points[:, a] = centre[a]
+        points[:, across] = centre[across] + q * half[across]
+        ratio = factor[sign] / previous[sign]
+        points[:, moved] = centre[moved] + (extreme - centre[moved]) * ratio
+        shape_side(
+            model,
+            slab,
+            BSpline(points, degree=1),
+            AXIS[a],
+            AXIS[moved],
+            side=sign * AXIS[moved],
+            centre=float(centre[moved]),
+        )

@@ -148,13 +148,20 @@ def test_detail_range_spans_1k_to_200k_faces():
 
 
 def extent_at(model: Model, axis: int, y: float, band: float, sign: float) -> float:
-    """Outermost coordinate along ``axis`` on side ``sign`` of the torso near height y."""
+    """Outermost coordinate along ``axis`` on side ``sign`` of the torso near height y
+    (the arms' vertices counted up to their roots on the torso's sides)."""
     v = model.vertices
     ids = model.selection("torso").vertex_indices()
     near = ids[np.abs(v[ids, 1] - y) < band]
     limbs = np.zeros(model.num_vertices, dtype=bool)
-    for part in ("left_arm", "right_arm", "left_leg", "right_leg", "neck"):
+    for part in ("left_leg", "right_leg", "neck"):
         limbs[model.selection(part).vertex_indices()] = True
+    arms = np.zeros(model.num_vertices, dtype=bool)
+    for part in ("left_arm", "right_arm"):
+        arms[model.selection(part).vertex_indices()] = True
+    torso = model.selection("torso") - model.selection("left_arm") - model.selection("right_arm")
+    side = np.abs(v[torso.vertex_indices(), 0]).max()  # the arms' roots lie on the sides
+    limbs |= arms & (np.abs(v[:, 0]) > side + 1e-9)
     near = near[~limbs[near]]
     return float(np.max(sign * v[near, axis]))
 
@@ -172,8 +179,9 @@ def test_figure_5_knobs_move_the_torso_outline():
     assert extent_at(slim, 0, waist, 0.3 * h, 1) < extent_at(base, 0, waist, 0.3 * h, 1) - 0.01
     wide = human(smooth_levels=0, hips=1.0)
     assert extent_at(wide, 0, hips, 0.3 * h, 1) > extent_at(base, 0, hips, 0.3 * h, 1) + 0.005
-    # the default figure has a waist: narrower there than at the chest and the hips
-    chest = p.height * p.leg_ratio + 2.2 * h
+    # the default figure has a waist: narrower there than at the chest (below the arms'
+    # roots, which take the torso's side from the armpits up) and the hips
+    chest = p.height * p.leg_ratio + 1.7 * h
     assert extent_at(base, 0, waist, 0.3 * h, 1) < extent_at(base, 0, hips, 0.3 * h, 1)
     assert extent_at(base, 0, waist, 0.3 * h, 1) < extent_at(base, 0, chest, 0.3 * h, 1)
 
@@ -189,7 +197,7 @@ def test_parts_sit_where_a_human_has_them():
     for side, sign in (("left", 1), ("right", -1)):
         arm_lo, arm_hi = model.selection(f"{side}_arm").bounding_box()
         assert sign * (arm_hi[0] if sign > 0 else arm_lo[0]) > 3.0 * h, "T-pose arms"
-        assert arm_hi[1] - arm_lo[1] < 0.6 * h
+        assert arm_hi[1] - arm_lo[1] <= 2 * p.arm_thickness * h + 1e-9  # shoulder to armpit
         leg_lo, leg_hi = model.selection(f"{side}_leg").bounding_box()
         assert leg_lo[1] == 0.0 and leg_hi[1] == pytest.approx(p.height * p.leg_ratio)
         assert sign * (leg_lo[0] + leg_hi[0]) > 0
