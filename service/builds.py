@@ -189,6 +189,7 @@ def build_model(
         "recipe_version": recipe.version,
         "params": params.model_dump(mode="json"),
         "key": key,
+        **recipe.measure(params, model),  # size and the recipe's own measures, in metres
     }
     body = export.export(model, fmt, metadata=metadata)
     encoded = time.perf_counter()
