@@ -7,11 +7,13 @@ queues, reads and cancels.
 from fastapi import APIRouter, HTTPException, Request, Response
 
 from ..batches import Batches, BatchRequest, BatchStatus
-from ..errors import Error
+from ..errors import ERRORS, Error
 
 router = APIRouter(prefix="/api/batches", tags=["batches"])
 
 _LIMITS = {
+    400: ERRORS[400],
+    415: ERRORS[415],
     413: {"model": Error, "description": "More items than PROCMOD_BATCH_MAX_ITEMS."},
     429: {
         "model": Error,
