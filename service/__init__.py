@@ -4,8 +4,10 @@ Start it with ``procmod serve`` or ``python -m service``; the app comes from
 `service.app.create_app`. Modules import only downwards, in this order:
 
 - ``cli``, ``__main__``: the ``procmod`` console script (the library's commands plus ``serve``)
-- ``app``: the application factory (routers, middleware, handlers, static mount)
-- ``routes``, ``fastpath``: parse requests (typed routes; cache-hit middleware)
+- ``app``: the application factory (routers, middleware, handlers, static mount);
+  ``server``: uvicorn's side of slow clients (a deadline on request headers)
+- ``routes``, ``fastpath``, ``methods``: parse requests (typed routes; cache-hit
+  middleware; HEAD, OPTIONS and 405 with Allow on the API's paths)
 - ``deps``: what routes take from a request (the service, the format)
 - ``responses``: the HTTP side, `ModelService` (the one hit path, 304s, cached entries)
 - ``batches``: batch jobs, API side (plans, Celery or the local pool, status)

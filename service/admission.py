@@ -24,6 +24,7 @@ from collections import Counter, deque
 from collections.abc import Iterator
 from contextlib import contextmanager
 
+from . import metrics
 from .errors import BuildAbandonedError, BusyError
 
 _MEAN_WEIGHT = 0.2  # of each new build time in the running mean
@@ -112,6 +113,7 @@ class Admission:
             queued = len(self._line)
             if self.running + queued >= self.workers + self.max_queued:
                 self.refused += 1
+                metrics.BUILDS_REFUSED.inc()
                 raise BusyError(
                     self.retry_after(),
                     f"busy: {self.running} builds running and {queued} queued, the limit; "
@@ -119,6 +121,7 @@ class Admission:
                 )
             if self._per_client[client] >= self.max_per_client:
                 self.refused += 1
+                metrics.BUILDS_REFUSED.inc()
                 raise BusyError(
                     self.retry_after(),
                     f"busy: this client has {self._per_client[client]} builds queued or "
@@ -153,6 +156,7 @@ class Admission:
             return
         if waiter is not None and isinstance(waiter.exception(), BuildAbandonedError):
             self.abandoned += 1
+            metrics.BUILDS_ABANDONED.inc()
         self._line = deque(t for t in self._line if t.queued)
 
     def _unlist(self, ticket: Ticket) -> None:

@@ -24,6 +24,7 @@ from .config import Settings, get_settings
 from .errors import add_handlers
 from .fastpath import CacheHitMiddleware
 from .limits import RequestLimitsMiddleware
+from .methods import MethodsMiddleware
 from .responses import ModelService
 from .routes import batches, health, models
 from .routes.recipes import recipe_router
@@ -68,9 +69,14 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(models.router)
     app.include_router(batches.router)
     add_handlers(app)
-    # the last added runs first: CORS, then limits, then cache hits, then the routes
+    # the last added runs first: CORS, methods, limits, cache hits, then the routes
     app.add_middleware(CacheHitMiddleware, service=service, recipes=served)
-    app.add_middleware(RequestLimitsMiddleware, max_bytes=settings.max_body_bytes)
+    app.add_middleware(
+        RequestLimitsMiddleware,
+        max_bytes=settings.max_body_bytes,
+        read_timeout=settings.read_timeout,
+    )
+    app.add_middleware(MethodsMiddleware, api=app)
     if settings.cors_origins:
         app.add_middleware(
             CORSMiddleware,

@@ -30,6 +30,7 @@ import uvicorn
 from modellib import cli as library
 
 from .config import Settings, get_settings
+from .server import raise_open_files_limit, serve_options
 
 _WILDCARDS = {"0.0.0.0": "127.0.0.1", "::": "::1", "": "127.0.0.1"}
 
@@ -66,6 +67,7 @@ def serve(args: argparse.Namespace) -> int:
     workers = settings.workers if args.workers is None else args.workers
     if workers > 1:
         multiprocess_metrics()
+    raise_open_files_limit()  # each slow client is closed, but many may arrive at once
     uvicorn.run(
         "service.app:create_app",
         factory=True,
@@ -73,6 +75,7 @@ def serve(args: argparse.Namespace) -> int:
         port=port,
         workers=workers,
         access_log=False,
+        **serve_options(settings.read_timeout),
     )
     return library.EXIT_OK
 

@@ -44,6 +44,17 @@ CACHE_MISSES = Counter("procmod_cache_misses", "Lookups a tier could not answer"
 FLIGHT_WAITS = Counter(
     "procmod_flight_waits", "Builds this process waited for instead of running (single flight)"
 )
+BUILDS_REFUSED = Counter(
+    "procmod_builds_refused", "Builds refused with 429 (queue or client share full)"
+)
+BUILDS_ABANDONED = Counter(
+    "procmod_builds_abandoned", "Queued builds dropped before they started (no waiter left)"
+)
+POOL_GENERATIONS = Counter(
+    "procmod_pool_generations",
+    "Worker pools replaced: broken (a worker died) or retired (builds or memory)",
+    ["reason"],
+)
 REDIS_ERRORS = Counter("procmod_redis_errors", "Redis calls that failed (answered locally)")
 BATCH_ITEMS_QUEUED = Gauge(
     "procmod_batch_items_queued",

@@ -44,6 +44,7 @@ from dataclasses import dataclass
 from functools import partial
 from typing import Any
 
+from . import metrics
 from .errors import BuildCrashedError
 
 log = logging.getLogger(__name__)
@@ -192,6 +193,7 @@ class BuildPool:
             self.retired += 1
         else:
             self.replaced += 1
+        metrics.POOL_GENERATIONS.labels("retired" if retire else "broken").inc()
         if old is not None:
             shutdown = partial(old.shutdown, wait=False, cancel_futures=not retire)
             try:

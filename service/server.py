@@ -1,0 +1,94 @@
+"""The HTTP server's side of slow clients: a deadline on a request's headers.
+
+uvicorn closes an idle keep-alive connection (``timeout_keep_alive``) but sets no
+deadline while a request's headers arrive, so a client that sends them a byte at
+a time holds its connection, and its file descriptor, for ever.
+`HeaderDeadlineProtocol` is uvicorn's httptools protocol with one timer: armed
+when a connection opens and when a request begins, cleared when its headers are
+complete; when it fires, the connection is closed. The body's deadline is
+`service.limits`'s. `serve_options` are the uvicorn options that go with them.
+"""
+
+import asyncio
+import resource
+from typing import Any
+
+from .config import get_settings
+
+try:
+    from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
+except ImportError:  # uvicorn without httptools: its h11 protocol, without the deadline
+    HttpToolsProtocol = None  # type: ignore[assignment, misc]
+
+#: Largest incomplete request head uvicorn's h11 protocol buffers (bytes).
+MAX_HEAD_BYTES = 64 * 1024
+
+
+if HttpToolsProtocol is not None:
+
+    class HeaderDeadlineProtocol(HttpToolsProtocol):
+        """httptools' protocol, closing a connection whose headers take too long."""
+
+        _deadline: asyncio.TimerHandle | None = None
+
+        @property
+        def header_timeout(self) -> float:
+            """``PROCMOD_READ_TIMEOUT`` (each uvicorn worker reads its own settings)."""
+            return get_settings().read_timeout
+
+        def _arm(self) -> None:
+            self._disarm()
+            self._deadline = self.loop.call_later(self.header_timeout, self._too_slow)
+
+        def _disarm(self) -> None:
+            if self._deadline is not None:
+                self._deadline.cancel()
+                self._deadline = None
+
+        def _too_slow(self) -> None:
+            self._deadline = None
+            if not self.transport.is_closing():
+                self.transport.close()
+
+        def connection_made(self, transport: asyncio.Transport) -> None:  # type: ignore[override]
+            super().connection_made(transport)
+            self._arm()
+
+        def connection_lost(self, exc: Exception | None) -> None:
+            self._disarm()
+            super().connection_lost(exc)
+
+        def on_message_begin(self) -> None:
+            super().on_message_begin()
+            self._arm()
+
+        def on_headers_complete(self) -> None:
+            self._disarm()
+            super().on_headers_complete()
+
+        def on_response_complete(self) -> None:
+            super().on_response_complete()
+            self._disarm()  # idle now: the keep-alive timeout applies
+
+
+def serve_options(read_timeout: float) -> dict[str, Any]:
+    """uvicorn options bounding slow clients: the headers' deadline (by import path, so
+    that every ``--workers`` process loads it) and the keep-alive."""
+    http = "auto" if HttpToolsProtocol is None else f"{__name__}:HeaderDeadlineProtocol"
+    return {
+        "http": http,
+        "timeout_keep_alive": max(1, round(read_timeout)),
+        "h11_max_incomplete_event_size": MAX_HEAD_BYTES,
+    }
+
+
+def raise_open_files_limit() -> int:
+    """Raise this process's soft limit of open files to its hard limit; returns it."""
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    if hard != resource.RLIM_INFINITY and soft < hard:
+        try:
+            resource.setrlimit(resource.RLIMIT_NOFILE, (hard, hard))
+            return hard
+        except (ValueError, OSError):
+            return soft
+    return soft
