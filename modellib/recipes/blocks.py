@@ -5,15 +5,24 @@ each leg or wall (table, chair, Luggage); `slab` and `grow_legs` make the
 table's and chair's top on four legs; `extrude_segment` grows a run of rings
 (every limb, leg and back); `ring_faces` is what one ring adds, which the face
 estimates count; `smooth` and `stand` finish a model on the ground.
+
+`patch_of` and `graft` grow a part apart from a large model: the part's
+footprint is copied out as a small model of its own, the part grows on it (each
+step costs the patch's size, not the whole model's), and `graft` puts every
+grown patch back in place of its footprint, welded along the footprint's
+boundary. A recipe with many parts (the Luggage's legs) is then linear in its
+parts, not quadratic.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 
 import numpy as np
 
+from .. import grouping
 from ..model import Model
 from ..selection import Selection
 
@@ -128,3 +137,112 @@ def stand(model: Model, *, centre_z: bool = False) -> None:
     lo, hi = model.vertices.min(axis=0), model.vertices.max(axis=0)
     dz = -(lo[2] + hi[2]) / 2 if centre_z else 0.0
     model.translate((-(lo[0] + hi[0]) / 2, -lo[1], dz))
+
+
+CONTEXT = "graft_context"  # the faces around a patch's footprint, dropped by `graft`
+
+
+def patch_of(model: Model, region: Selection) -> tuple[Model, Selection, np.ndarray]:
+    """The faces of ``region``, with the faces around it, as a model of their own.
+
+    The faces sharing a vertex with ``region`` come along as context (a part's root
+    ring is where it meets its parent's faces), named `CONTEXT`; `graft` drops them.
+
+    Returns the patch, ``region`` as a selection of the patch, and ``used`` (k,) int:
+    the model's index of each patch vertex (``model.vertices[used] == patch.vertices``).
+    """
+    inside = region.face_mask()
+    near = np.zeros(model.num_vertices, dtype=bool)
+    near[model.corners[np.repeat(inside, model.face_sizes)]] = True
+    touching = np.logical_or.reduceat(near[model.corners], model.offsets[:-1])
+    corner_index, offsets = grouping.select_segments(model.offsets, touching)
+    used, inverse = np.unique(model.corners[corner_index], return_inverse=True)
+    patch = Model(model.vertices[used], inverse.astype(np.int64), offsets)
+    patch.root.where(~inside[touching], CONTEXT)
+    return patch, patch.root.where(inside[touching]), used
+
+
+def _named_masks(model: Model, keep: np.ndarray) -> list[tuple[str, str | None, np.ndarray]]:
+    """(name, nearest named parent, mask over the ``keep`` faces) of every named
+    selection but `CONTEXT`, in creation order."""
+    found = []
+    for name, selection in model.selections.items():
+        if name != CONTEXT:
+            parent = model.named_parent(selection)
+            mask = selection.face_mask()[keep]
+            found.append((name, None if parent is None else parent.name, mask))
+    return found
+
+
+def graft(model: Model, grafts: Sequence[tuple[Selection, Model, np.ndarray]]) -> Model:
+    """``model`` with each region's faces replaced by its grown patch, as a new model.
+
+    Each graft is ``(region, patch, used)`` with ``patch, _, used = patch_of(model,
+    region)``, grown since from the patch's region. The growth must keep the
+    patch's first ``len(used)`` vertices (the tools append new vertices; ValueError
+    if what grew meets the context elsewhere): they are welded to the model's, and
+    take the patch's positions. The patch's `CONTEXT` faces are dropped. A patch's
+    top-level named selections hang under the region's nearest named selection, and
+    every named selection holding the whole region holds the part too (as faces
+    grown there inherit the region's labels). Unused vertices are dropped.
+    """
+    removed = np.zeros(model.num_faces, dtype=bool)
+    vertices = [model.vertices.copy()]
+    corners = []
+    sizes = []
+    total = model.num_vertices
+    keeps = []
+    for region, patch, used in grafts:
+        removed |= region.face_mask()
+        keep = ~patch.selection(CONTEXT).face_mask()
+        keeps.append(keep)
+        context = patch.corners[np.repeat(~keep, patch.face_sizes)]
+        if context.size and context.max() >= len(used):
+            raise ValueError("graft: the grown part meets its context at new vertices")
+        index = np.concatenate([used, total + np.arange(patch.num_vertices - len(used))])
+        vertices[0][used] = patch.vertices[: len(used)]
+        vertices.append(patch.vertices[len(used) :])
+        part_index, part_offsets = grouping.select_segments(patch.offsets, keep)
+        corners.append(index[patch.corners[part_index]])
+        sizes.append(np.diff(part_offsets))
+        total += patch.num_vertices - len(used)
+    kept_index, kept_offsets = grouping.select_segments(model.offsets, ~removed)
+    corners = [model.corners[kept_index], *corners]
+    sizes = [np.diff(kept_offsets), *sizes]
+    used_vertices, flat = np.unique(np.concatenate(corners), return_inverse=True)
+    merged = Model(
+        np.concatenate(vertices)[used_vertices],
+        flat.astype(np.int64),
+        grouping.sizes_to_offsets(np.concatenate(sizes)),
+    )
+    _carry_names(model, merged, ~removed, grafts, keeps)
+    return merged
+
+
+def _carry_names(
+    model: Model,
+    merged: Model,
+    kept: np.ndarray,
+    grafts: Sequence[tuple[Selection, Model, np.ndarray]],
+    keeps: Sequence[np.ndarray],
+) -> None:
+    """The named selections of ``model`` (kept faces, plus the parts grown in them)
+    and of each patch, recreated on ``merged`` in creation order."""
+    starts = np.cumsum([int(kept.sum()), *(int(keep.sum()) for keep in keeps)])
+    spans = list(itertools.pairwise(starts))
+
+    def make(name: str, parent: str | None, mask: np.ndarray) -> None:
+        (merged.root if parent is None else merged.selection(parent)).where(mask, name)
+
+    for name, parent, mask in _named_masks(model, np.ones(model.num_faces, dtype=bool)):
+        full = np.zeros(merged.num_faces, dtype=bool)
+        full[: starts[0]] = mask[kept]
+        for (region, _, _), (lo, hi) in zip(grafts, spans, strict=True):
+            full[lo:hi] = bool(np.all(mask[region.face_mask()]))
+        make(name, parent, full)
+    for (region, patch, _), keep, (lo, hi) in zip(grafts, keeps, spans, strict=True):
+        home = model.named_parent(region) if region.name is None else region
+        for name, parent, mask in _named_masks(patch, keep):
+            full = np.zeros(merged.num_faces, dtype=bool)
+            full[lo:hi] = mask
+            make(name, parent if parent is not None else getattr(home, "name", None), full)

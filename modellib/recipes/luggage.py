@@ -4,7 +4,9 @@ The trunk is hollowed by extruding its top inward; the lid is a separate block
 shaped onto an arch by the curve tool; the legs are grown from footprints on
 the trunk's base by the very leg procedure the human uses (`parts.create_leg`),
 in the default human's proportions (`HumanParams().leg_spec`) scaled to the
-Luggage's leg length.
+Luggage's leg length. Each leg grows on its own footprint patch and is grafted
+back (`blocks.patch_of`, `blocks.graft`), so that a leg's steps cost the leg's
+size, not the whole model's: 64 legs build in about eight times the time of 8.
 """
 
 from __future__ import annotations
@@ -20,7 +22,16 @@ from ..errors import ParameterError
 from ..model import Model
 from ..selection import Selection
 from . import fields
-from .blocks import FOOTPRINT_Y, block_faces, breakpoints, ring_faces, snapped_ratios, stand
+from .blocks import (
+    FOOTPRINT_Y,
+    block_faces,
+    breakpoints,
+    graft,
+    patch_of,
+    ring_faces,
+    snapped_ratios,
+    stand,
+)
 from .human import HumanParams
 from .parts import LegSpec, create_leg
 from .registry import RecipeParams, describe, param, register
@@ -158,8 +169,12 @@ def build_luggage(p: LuggageParams) -> Model:
     model, opening, feet = trunk(p)
     model.extrude(opening, (0.0, -(p.height - p.wall_thickness), 0.0), label="interior")
     leg = leg_spec(p)
+    grafts = []
     for i, foot in enumerate(feet, start=1):
-        create_leg(model, foot, leg, name=f"leg_{i}")
+        patch, footprint, used = patch_of(model, foot)
+        create_leg(patch, footprint, leg, name=f"leg_{i}")
+        grafts.append((foot, patch, used))
+    model = graft(model, grafts)
     model.append(_lid(p))
     stand(model, centre_z=True)
     return model
