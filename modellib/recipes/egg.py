@@ -15,7 +15,7 @@ from pydantic import model_validator
 from ..curves import Bezier
 from ..model import Model
 from . import fields
-from .blocks import ring_faces, smooth, stand
+from .blocks import graft, patch_of, ring_faces, smooth, stand
 from .parts import (
     SIDES,
     ArmSpec,
@@ -162,12 +162,17 @@ def egg_and_footprints(p: EggParams) -> tuple[Model, dict, dict, float]:
 def build_egg_human(p: EggParams) -> Model:
     """Humpty-Dumpty: the human's arms and legs on an egg-shaped torso, no head (Experiment 3)."""
     model, arms, legs, step = egg_and_footprints(p)
+    grafts = []  # each limb grows on its footprint's patch: its steps cost the limb's size
     for side in SIDES:
-        create_arm(model, arms[side], side, p.arm, step=step)
+        patch, footprint, used = patch_of(model, arms[side])
+        create_arm(patch, footprint, side, p.arm, step=step)
+        grafts.append((arms[side], patch, used))
     for side in SIDES:
-        create_leg(
-            model, legs[side], p.leg, name=f"{side}_leg", prefix=f"{side}_", side=side, step=step
-        )
+        patch, footprint, used = patch_of(model, legs[side])
+        name, prefix = f"{side}_leg", f"{side}_"
+        create_leg(patch, footprint, p.leg, name=name, prefix=prefix, side=side, step=step)
+        grafts.append((legs[side], patch, used))
+    model = graft(model, grafts)
     smooth(model, p.smooth_levels)
     stand(model)
     return model
