@@ -8,6 +8,7 @@ found through ``importlib.resources`` wherever the package is installed. An app
 without its viewer is an error at creation, never a silent 404 at ``/``.
 """
 
+import asyncio
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from pathlib import Path
@@ -49,7 +50,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        warming = asyncio.ensure_future(asyncio.to_thread(service.builder.pool.warm))
         yield
+        warming.cancel()
         await jobs.close()
         await service.tiers.close()
         service.close()

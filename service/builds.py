@@ -40,18 +40,18 @@ from .pool import BuildPool, BuildTimeout
 _INDEX_ENTRIES = 16_384  # key -> parameters, to rebuild an evicted content address
 MODEL = "model"  # the pseudo-format of a frozen model in the stores
 
-#: CPU seconds of a build: ``fixed + per_face * estimated faces``, per recipe, measured
-#: here (2 cores, ``bench/REPORT.md``: each recipe's worst case over its schema) with
-#: a margin; `DEFAULT_COST` for a recipe not listed.
+#: CPU seconds of a build: ``fixed + per_face * estimated faces``, per recipe, an upper
+#: bound with a margin of about 1.5 over each recipe's worst case in its schema as
+#: measured here (2 cores, ``bench/REPORT.md``: Luggage 2.1 s at an estimate of 158k
+#: faces, egg human 3.9 s at 982k, human 3.8 s at 437k); `DEFAULT_COST` for the others.
 COSTS: dict[str, tuple[float, float]] = {
     "table": (0.1, 2e-5),
     "chair": (0.1, 2e-5),
-    "egg_human": (0.3, 2e-5),
+    "egg_human": (0.3, 6e-6),
     "human": (0.3, 1.2e-5),
-    "luggage": (0.3, 4e-5),
-    "quadruped": (0.3, 2e-5),
+    "luggage": (0.3, 2e-5),
 }
-DEFAULT_COST = (0.2, 2e-5)
+DEFAULT_COST = (0.3, 2e-5)
 
 
 @dataclass(frozen=True, slots=True)

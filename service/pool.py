@@ -36,6 +36,7 @@ import multiprocessing
 import os
 import resource
 import signal
+import threading
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, ThreadPoolExecutor
@@ -160,6 +161,7 @@ class BuildPool:
         self.replaced = 0  # generations replaced after a failure
         self.retired = 0  # generations retired by age or memory
         self._poison: dict[str, float] = {}
+        self._lock = threading.Lock()
 
     def _new_executor(self) -> Executor:
         if self.kind != "process":
@@ -175,9 +177,10 @@ class BuildPool:
         )
 
     def _current(self) -> tuple[int, Executor]:
-        if self.executor is None:
-            self.executor = self._new_executor()
-        return self.generation, self.executor
+        with self._lock:  # `warm` runs in a thread
+            if self.executor is None:
+                self.executor = self._new_executor()
+            return self.generation, self.executor
 
     def replace(self, generation: int, retire: bool = False) -> None:
         """Start generation ``generation + 1`` unless it has started (never blocks).
@@ -224,7 +227,7 @@ class BuildPool:
         for _attempt in range(2):
             generation, executor = self._current()
             try:
-                future = executor.submit(run_task, fn, args, self.cpu_seconds)
+                future = await self._submit(executor, fn, args)
                 outcome: Outcome = await asyncio.wrap_future(future)
             except RuntimeError as error:  # BrokenProcessPool, or submitted after a shutdown
                 if not isinstance(error, BrokenProcessPool) and "shutdown" not in str(error):
@@ -236,6 +239,23 @@ class BuildPool:
             return outcome.result
         self._poison[key] = time.monotonic() + POISON_SECONDS
         raise BuildCrashedError(math.ceil(POISON_SECONDS))
+
+    async def _submit(self, executor: Executor, fn: Callable[..., Any], args: tuple) -> Any:
+        """``executor.submit`` in a thread for a process pool: a submit may spawn a worker
+        (and, the first time, the forkserver with its imports), which must not block
+        the event loop."""
+        if self.kind != "process":
+            return executor.submit(run_task, fn, args, self.cpu_seconds)
+        return await asyncio.to_thread(executor.submit, run_task, fn, args, self.cpu_seconds)
+
+    def warm(self) -> None:
+        """Start the forkserver and a worker now (blocking: call it in a thread)."""
+        if self.kind == "process":
+            _generation, executor = self._current()
+            try:
+                executor.submit(run_task, os.getpid, (), 0.0).result(timeout=120)
+            except Exception as error:  # a later build will try again
+                log.warning("the build pool did not warm up: %s", error)
 
     def _account(self, generation: int, outcome: Outcome) -> None:
         """Retire the generation whose worker ran too many tasks or holds too much."""
