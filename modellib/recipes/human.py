@@ -28,7 +28,7 @@ from .parts import (
     HeadSpec,
     LegSpec,
     ankle_depth,
-    create_arm,
+    create_arms,
     create_head,
     create_leg,
 )
@@ -264,8 +264,7 @@ def build_human(p: HumanParams) -> Model:
     footprints = Footprints.on(torso, plan)
     torso_curves(model, torso, plan.shape)
     create_head(model, footprints.head, plan.head, step=plan.step)
-    for side in SIDES:
-        create_arm(model, footprints.arms[side], side, plan.arm, step=plan.step)
+    create_arms(model, footprints.arms, plan.arm, step=plan.step)
     for side in SIDES:
         legs = footprints.legs[side]
         create_leg(

@@ -81,13 +81,12 @@ class FootOutline(Stations):
 LEG = Outline(  # thigh, shin, ankle ring; reference: half the thigh's width at the hip
     # ANSUR II men: thigh 0.62 m (at the gluteal furrow), knee 0.39, calf 0.39, ankle 0.23;
     # the knee is the narrowest between the thigh and the calf
-    names=("hip", "upper thigh", "mid-thigh", "above the knee", "knee", "calf",
-           "lower calf", "ankle", "sole"),
-    stations=((0, 0.0), (0, 0.12), (0, 0.45), (0, 0.82), (1, 0.02), (1, 0.3), (1, 0.62),
-              (1, 1.0), (2, 1.0)),
-    sides=(1.0, 0.94, 0.84, 0.68, 0.61, 0.74, 0.56, 0.41, 0.4),
-    front=(1.0, 1.2, 1.06, 0.8, 0.7, 0.7, 0.56, 0.4, 0.4),  # the ankle's front is the sole's
-    back=(1.0, 1.24, 1.08, 0.8, 0.68, 0.92, 0.64, 0.46, 0.5),
+    names=("hip", "upper thigh", "above the knee", "knee", "calf", "lower calf", "ankle",
+           "sole"),
+    stations=((0, 0.0), (0, 0.055), (0, 0.82), (0, 1.0), (1, 0.3), (1, 0.62), (1, 1.0), (2, 1.0)),
+    sides=(1.0, 0.94, 0.68, 0.58, 0.8, 0.58, 0.41, 0.4),
+    front=(1.0, 1.2, 0.8, 0.66, 0.78, 0.58, 0.4, 0.4),  # the ankle's front is the sole's
+    back=(1.0, 1.24, 0.8, 0.64, 0.95, 0.66, 0.46, 0.5),
 )
 FOOT = FootOutline(
     names=("heel", "arch", "ball", "toe joints", "toe end"),
@@ -98,20 +97,18 @@ FOOT = FootOutline(
 ARM = Outline(  # T-pose: upper arm, forearm, hand (palm down); reference: half the thickness
     # ANSUR II men: upper arm (biceps) 0.32 m, forearm 0.28 (its fullest, below the elbow),
     # wrist 0.175; the deltoid caps the shoulder and the elbow is narrower than both
-    names=("shoulder", "deltoid", "upper arm", "elbow", "forearm", "wrist", "palm",
-           "fingertips"),
-    stations=((0, 0.0), (0, 0.2), (0, 0.55), (0, 1.0), (1, 0.25), (1, 1.0), (2, 0.45),
-              (2, 1.0)),
-    sides=(1.0, 1.4, 1.0, 0.74, 0.92, 0.43, 0.28, 0.18),  # thickness (y)
-    front=(1.0, 1.24, 1.04, 0.8, 1.02, 0.65, 0.9, 0.75),  # width (z), the same to the back
-    back=(1.0, 1.24, 1.04, 0.8, 1.02, 0.65, 0.9, 0.75),
+    names=("shoulder", "deltoid", "elbow", "forearm", "wrist", "palm", "fingertips"),
+    stations=((0, 0.0), (0, 0.2), (0, 1.0), (1, 0.25), (1, 1.0), (2, 0.45), (2, 1.0)),
+    sides=(1.0, 1.3, 0.7, 1.0, 0.43, 0.28, 0.18),  # thickness (y)
+    front=(1.0, 1.22, 0.76, 1.1, 0.65, 0.9, 0.75),  # width (z), the same to the back
+    back=(1.0, 1.22, 0.76, 1.1, 0.65, 0.9, 0.75),
 )
 NECK = Outline(  # the neck segment; reference: half the neck's width (ANSUR II: 0.38 m round)
-    names=("neck base", "mid-neck", "chin"),
-    stations=((0, 0.0), (0, 0.5), (1, 0.0)),
-    sides=(1.3, 1.07, 1.05),
-    front=(1.3, 1.07, 1.05),
-    back=(1.3, 1.07, 1.05),
+    names=("neck base", "chin"),
+    stations=((0, 0.0), (1, 0.0)),
+    sides=(1.3, 1.06),
+    front=(1.3, 1.06),
+    back=(1.3, 1.06),
 )
 HEAD = Outline(  # the head segment; reference: half the head's width / depth
     names=("jaw", "cheek", "temple", "crown", "top"),
@@ -206,7 +203,7 @@ def torso_outline(shape: TorsoShape) -> TorsoOutline:
             names=("crotch", "lower belly", "belly", "under the chest", "chest",
                    "upper chest", "neck base"),
             stations=(0.0, 0.2, 0.42, 0.6, 0.75, 0.88, 1.0),
-            widths=(0.45, 0.62 + belly * 1.2, 0.6 + belly * 2, 0.62 + 0.2 * chest + belly,
+            widths=(0.7, 0.66 + belly * 1.2, 0.6 + belly * 2, 0.62 + 0.2 * chest + belly,
                     chest, 0.86 * chest, 0.5),
         ),
         back=Profile(
@@ -214,7 +211,7 @@ def torso_outline(shape: TorsoShape) -> TorsoOutline:
             names=("crotch", "buttocks", "small of the back", "back", "shoulder blades",
                    "upper back", "neck base"),
             stations=(0.0, 0.12, 0.38, 0.58, 0.78, 0.9, 1.0),
-            widths=(0.55, 0.7 + seat * 2, 0.55, 0.66, 0.84, 0.8, 0.55),
+            widths=(0.9, 0.72 + seat * 2, 0.55, 0.66, 0.84, 0.8, 0.55),
         ),
     )
     # fmt: on

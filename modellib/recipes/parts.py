@@ -13,7 +13,7 @@ says how many rings each segment gets (``rings``), which the face estimates use.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,10 +24,10 @@ from ..selection import Selection
 from .blocks import steps_for
 from .foot import FOOT_RINGS, foot_curves, foot_model, grow_foot, toe_faces_bound
 from .outlines import ARM, HEAD, LEG, NECK, Mark
-from .shaping import profile, round_sections, stations
+from .shaping import profile, round_mirrored, round_sections, stations
 
 # Fewest extrusion rings per segment, so every outline has rings to act on.
-HEAD_RINGS = (2, 5)  # neck, head
+HEAD_RINGS = (2, 4)  # neck, head
 ARM_RINGS = (2, 2, 3)  # upper arm, forearm, hand
 LEG_RINGS = (3, 3, 1)  # thigh, shin, ankle (always one ring)
 SIDES = ("left", "right")
@@ -36,6 +36,7 @@ SIDES = ("left", "right")
 # armpit, neck base) is shaped and smoothed alike from coarse to fine, and the
 # cross-section's flare from the parent's section to the ellipse has one length.
 ROOT_BAND = 0.025  # metres
+SPLIT_SLACK = 0.3  # a gap between stations splits into rings once 1.3 steps long
 DOWN = (0.0, -1.0, 0.0)
 UP = (0.0, 1.0, 0.0)
 
@@ -219,7 +220,8 @@ def ring_lengths(
         gaps = gaps[gaps > 1e-9]
         longest = length / minima[i]
         reach = longest if step is None else min(step, longest)
-        rings = np.maximum(1, np.ceil(gaps / reach - 1e-9)).astype(int)
+        rings = np.maximum(1, np.ceil(gaps / reach - SPLIT_SLACK)).astype(int)
+        rings[gaps <= ROOT_BAND + 1e-9] = 1  # a band is one ring at every level of detail
         out.append(np.repeat(gaps / rings, rings))
     return out
 
@@ -296,23 +298,45 @@ def create_head(
 
 
 def grow_arm(
-    model: Model, footprint: Selection, arm: ArmSpec, out: float, *, step: float | None, prefix: str
+    model: Model,
+    footprint: Selection,
+    arm: ArmSpec,
+    out: float,
+    *,
+    step: float | None,
+    prefix: str,
+    rounded: bool = True,
 ) -> Selection:
     """Upper arm, forearm and hand extruded along ``out`` · x, each a child of the last,
-    with rings at the outline's stations; the upper arm and forearm are rounded."""
+    with rings at the outline's stations; the upper arm and forearm are rounded (unless
+    not ``rounded``: `round_arms` rounds both arms of a figure at once)."""
     names = tuple(prefix + part for part in ("arm", "forearm", "hand"))
     limb = grow_limb(model, footprint, (out, 0.0, 0.0), names, arm.ring_lengths(step))
-    hand = model.selection(names[2])
-    round_sections(model, limb - hand, limb, (out, 0, 0), blend=root_band(arm.upper))
+    if rounded:
+        round_arms(model, {prefix: (limb, out)}, arm)
     return limb
 
 
-def arm_curves(model: Model, limb: Selection, arm: ArmSpec, out: float) -> None:
-    """armCurves: shape the arm to the `ARM` outline (deltoid, elbow, wrist, flat hand)."""
+def round_arms(model: Model, limbs: Mapping[str, tuple[Selection, float]], arm: ArmSpec) -> None:
+    """Round the upper arm and forearm of each arm (``prefix -> (limb, out)``); mirror
+    images share their sections' box, so one set of shaping calls rounds both."""
+    pieces = [
+        (limb - model.selection(prefix + "hand"), limb, (out, 0.0, 0.0))
+        for prefix, (limb, out) in limbs.items()
+    ]
+    round_mirrored(model, pieces, blend=root_band(arm.upper))
+
+
+def arm_curves(
+    model: Model, limb: Selection, arm: ArmSpec, out: float, *, mirrored: bool = False
+) -> None:
+    """armCurves: shape the arm to the `ARM` outline (deltoid, elbow, wrist, flat hand);
+    ``mirrored``: ``limb`` holds both arms (``out`` is then +1)."""
     half = 0.5 * arm.thickness
     thick, wide, _ = ARM.scaled(half, half)
     t = stations(arm.lengths, ARM.stations)
-    profile(model, limb, (out, 0, 0), t, {1: (thick, thick), 2: (wide, wide)}, keep_root=True)
+    outline = {1: (thick, thick), 2: (wide, wide)}
+    profile(model, limb, (out, 0, 0), t, outline, keep_root=True, mirrored=mirrored)
 
 
 def create_arm(
@@ -327,7 +351,8 @@ def create_arm(
     """createArm: an arm in T-pose grown sideways from ``footprint``, then shaped.
 
     The arm grows along +x for ``side="left"`` (the model's left) and -x for
-    ``"right"``.
+    ``"right"``. A figure with both arms takes `create_arms`, which shapes them
+    together.
 
     Returns
     -------
@@ -342,6 +367,27 @@ def create_arm(
     )
     arm_curves(model, limb, arm, out)
     return limb
+
+
+def create_arms(
+    model: Model, footprints: Mapping[str, Selection], arm: ArmSpec, *, step: float | None = None
+) -> dict[str, Selection]:
+    """createArm for the left and the right arm (``footprints``: side -> footprint, mirror
+    images across x = 0): both grown, then rounded and shaped by the same calls.
+
+    Returns side -> the arm named ``{side}_arm`` ⊇ ``{side}_forearm`` ⊇ ``{side}_hand``.
+    """
+    outs = {"left": 1.0, "right": -1.0}
+    limbs = {
+        side: grow_arm(model, footprints[side], arm, outs[side], step=step, prefix=f"{side}_",
+                       rounded=False)
+        for side in SIDES
+    }  # fmt: skip
+    round_arms(model, {f"{side}_": (limbs[side], outs[side]) for side in SIDES}, arm)
+    both = limbs["left"] | limbs["right"]
+    arm_curves(model, both, arm, 1.0, mirrored=True)
+    both.release()
+    return limbs
 
 
 # ---- createLeg -------------------------------------------------------------------------

@@ -18,7 +18,7 @@ from ..model import Model
 from ..selection import Selection
 from .outlines import Mark
 
-SAMPLES = 64  # polyline segments per shaping call; bisection on the exact curve refines
+SAMPLES = 64  # polyline segments per shaping call (curves of degree > 1); bisection refines
 TOL = 1e-6  # shaping tolerance relative to the part's extent: about a micrometre on a body
 DEGREE = 1  # limb outlines pass through their stations; the final smoothing rounds them
 AXIS = np.eye(3)
@@ -50,7 +50,7 @@ def shape_side(
         vertices="proportional",
         side=side,
         centre=centre,
-        samples=SAMPLES,
+        samples=2 if curve.degree == 1 else SAMPLES,  # a polyline's breaks are its samples
         tol=TOL,
     )
 
@@ -69,6 +69,7 @@ def profile(
     outline: Mapping[int, tuple[Sequence[float], Sequence[float]]],
     *,
     keep_root: bool = False,
+    mirrored: bool = False,
 ) -> None:
     """Shape a limb to outline curves along its axis (spec §5.4).
 
@@ -89,13 +90,19 @@ def profile(
     keep_root : replace the first station's distances by the selection's extent, and
         leave the root ring (the vertices the selection shares with the rest of the
         model: the parent part, and the other leg at the crotch) where it is
+    mirrored : the selection holds the limb along +``axis`` and its mirror image along
+        -``axis`` (the two arms), shaped together by curves through both
     """
     a_vec = np.asarray(axis, dtype=np.float64)
     a = int(np.argmax(np.abs(a_vec)))
     lo, hi = selection.bounding_box()
     centre = (lo + hi) / 2
-    root = lo[a] if a_vec[a] > 0 else hi[a]
-    along = root + np.sign(a_vec[a]) * np.asarray(t, dtype=np.float64) * (hi[a] - lo[a])
+    root, length = (lo[a], hi[a] - lo[a]) if a_vec[a] > 0 else (hi[a], lo[a] - hi[a])
+    if mirrored:  # the limb along +axis from its root, and its mirror image
+        v = model.vertices[selection.vertex_indices(), a]
+        root = v[v > 0].min()
+        length = hi[a] - root
+    along = root + np.asarray(t, dtype=np.float64) * length
     moved = off_root(model, selection) if keep_root else selection
     for b, sides in outline.items():
         k = 3 - a - b
@@ -106,6 +113,8 @@ def profile(
             points[:, b] = centre[b] + sign * np.asarray(distance, dtype=np.float64)
             if keep_root:
                 points[0, b] = centre[b] + sign * extent
+            if mirrored:
+                points = np.concatenate([points[::-1] * np.where(np.arange(3) == a, -1, 1), points])
             curve = BSpline(points, degree=DEGREE)
             shape_side(model, moved, curve, AXIS[k], AXIS[b], side=sign * AXIS[b], centre=centre[b])
     if moved is not selection:
@@ -167,9 +176,8 @@ def ring_distances(
     ids = np.flatnonzero(in_part)
     root = np.flatnonzero(in_part & outside)
     cross = [i for i in range(3) if i != a]
-    rows = np.concatenate([v[root][:, cross], v[ids][:, cross]])
-    _, key = np.unique(rows, axis=0, return_inverse=True)
-    key = key.ravel()
+    rows = np.ascontiguousarray(np.concatenate([v[root][:, cross], v[ids][:, cross]]))
+    _, key = np.unique(rows.view(np.dtype((np.void, 16))).ravel(), return_inverse=True)
     origin = np.full(len(rows), -1)
     origin[key[: len(root)]] = root
     found = origin[key[len(root) :]]
@@ -179,9 +187,9 @@ def ring_distances(
 
 
 def section_extents(points: np.ndarray, across: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Where lines ``y = across`` (n,) leave the convex hull of ``points`` (k, 2):
-    ``(lowest x (n,), highest x (n,))``."""
-    hull = points[ConvexHull(points).vertices]
+    """Where lines ``y = across`` (n,) leave the convex polygon ``points`` (k, 2), given in
+    order: ``(lowest x (n,), highest x (n,))``."""
+    hull = points
     across = np.clip(across, hull[:, 1].min(), hull[:, 1].max())
     p, q = hull, np.roll(hull, -1, axis=0)
     y0, y1 = p[:, 1][:, None], q[:, 1][:, None]
@@ -225,14 +233,36 @@ def round_sections(
     axis : (3,) coordinate unit vector from the root to the tip
     blend : metres from the root over which the rounding ramps up (> 0)
     """
-    a_vec = np.asarray(axis, dtype=np.float64)
-    a = int(np.argmax(np.abs(a_vec)))
-    root, distance = ring_distances(model, part, limb, a, float(np.sign(a_vec[a])))
+    round_mirrored(model, [(part, limb, axis)], blend)
+
+
+def round_mirrored(
+    model: Model,
+    limbs: Sequence[tuple[Selection, Selection, Sequence[float]]],
+    blend: float,
+) -> None:
+    """`round_sections` of several limbs at once: ``(part, limb, axis)`` triples whose
+    sections share one box across the axis (mirror images, such as the two arms,
+    whose axes are ±x), so that each shaping call shapes them all."""
+    a = int(np.argmax(np.abs(np.asarray(limbs[0][2], dtype=np.float64))))
+    distance = np.full(model.num_vertices, np.nan)
+    part = limbs[0][0]
+    for i, (piece, limb, axis) in enumerate(limbs):
+        sign = float(np.sign(axis[a]))
+        found, d = ring_distances(model, piece, limb, a, sign)
+        distance = np.where(np.isnan(distance), d, distance)
+        if i == 0:
+            root = found  # one root ring gives the section: the others mirror it
+        else:
+            part = part | piece
     lo, hi = part.bounding_box()
     centre, half = (lo + hi) / 2, (hi - lo) / 2
-    m, o = _first_axis(model.vertices[root], a, centre, half)
+    centre[a] = 0.0  # curves are swept along the axis: any position will do
+    ring = model.vertices[root]
+    ring = ring[ConvexHull(ring[:, [i for i in range(3) if i != a]]).vertices]  # in order
+    m, o = _first_axis(ring, a, centre, half)
     q = np.union1d(np.linspace(-1.0, 1.0, SECTION_POINTS), (-DISC_KINK, DISC_KINK))
-    lows, highs = section_extents(model.vertices[root][:, [m, o]], centre[o] + q * half[o])
+    lows, highs = section_extents(ring[:, [m, o]], centre[o] + q * half[o])
     # (a footprint on a curved parent may not reach far across its box's centre line
     # on every line: stretch such lines at most 1/MIN_REACH times)
     reach = {1.0: highs - centre[m], -1.0: centre[m] - lows}
@@ -249,12 +279,14 @@ def round_sections(
             previous = factor
     for slab, _ in slabs:
         slab.release()
+    if part is not limbs[0][0]:
+        part.release()
 
 
 def _first_axis(root: np.ndarray, a: int, centre: np.ndarray, half: np.ndarray) -> tuple[int, int]:
     """``(m, o)``: the cross axes such that every line of constant o crosses the section
-    (the root's hull) over as much of its m-extent as possible, ends included; the
-    first pass stretches m along those lines to the section's box."""
+    (``root``: the root ring's hull, in order) over as much of its m-extent as possible,
+    ends included; the first pass stretches m along those lines to the section's box."""
     best = None
     for m, o in ([k for k in range(3) if k != a], [k for k in range(3) if k != a][::-1]):
         lows, highs = section_extents(root[:, [m, o]], centre[o] + np.linspace(-1, 1, 9) * half[o])

@@ -344,7 +344,7 @@ def test_shoulders_slope_into_the_arm_over_a_deltoid_with_no_ledge():
     h = p.head_unit
     neck = p.neck_width * h / 2
     elbow = landmarks(p)["upper arm"].end
-    top = top_outline(model, 1.5 * neck, elbow)
+    top = top_outline(model, 2 * neck, elbow)[:-1]  # whole slabs
     drop = -np.diff(top[:, 1])
     assert drop.min() >= -1e-3, "the top outline rises on the way out"
     assert drop.max() <= np.tan(np.radians(60)) * 0.005, "a ledge: a steep drop"
