@@ -9,6 +9,7 @@ upright; the neck is then leaned forward by its angle (a shear, which is what
 extruding along a slanted vector does, applied after the shaping so the
 outlines could work on an upright limb) and the head rides on it unsheared.
 Ears grow from the head's top and splay outwards; a tail hangs from the rump.
+The legs grow last, each on its own patch, grafted back (as the Luggage's).
 
 The animal faces +z (its feet point forward, as the human's do) and its left
 is +x; it stands on y = 0, centred on x = 0 and z = 0.
@@ -29,6 +30,8 @@ from .blocks import (
     FOOTPRINT_Y,
     breakpoints,
     extrude_segment,
+    graft,
+    patch_of,
     ring_faces,
     smooth,
     snapped_ratios,
@@ -384,19 +387,27 @@ def grow_tail(model: Model, footprint: Selection, p: QuadrupedParams) -> None:
 @register(name="quadruped", title="Quadruped (donkey)", version=1, params=QuadrupedParams)
 def build_quadruped(p: QuadrupedParams) -> Model:
     """A donkey: a barrel torso on the human's four legs, a leaning neck, a head with
-    ears, and a tail (the four-legged model of the paper's Fig. 2)."""
+    ears, and a tail (the four-legged model of the paper's Fig. 2).
+
+    The legs grow last, each on its own footprint patch, grafted back
+    (`blocks.patch_of`, `blocks.graft`, as the Luggage's), so that a leg's steps cost
+    the leg's size, not the whole animal's.
+    """
     model, feet = layout(p)
-    torso = model.selection("torso")
-    body_curves(model, torso, p)
-    leg = leg_spec(p)
-    for name, footprint in feet.legs.items():  # toes numbered from the inside, mirrored
-        create_leg(model, footprint, leg, name=name, side=name.rsplit("_", 1)[1])
+    body_curves(model, model.selection("torso"), p)
     base = float(feet.neck.bounding_box()[1][1])
     top = grow_neck(model, feet.neck, p)
     lean_neck(model, base, p)
     grow_muzzle(model, p)
     grow_ears(model, [ear & top for ear in feet.ears], p)
     grow_tail(model, feet.tail, p)
+    leg, grafts = leg_spec(p), []
+    for name, footprint in feet.legs.items():
+        patch, root, used = patch_of(model, footprint)
+        # toes numbered from the inside of each foot, so the feet mirror
+        create_leg(patch, root, leg, name=name, side=name.rsplit("_", 1)[1])
+        grafts.append((footprint, patch, used))
+    model = graft(model, grafts)
     smooth(model, p.smooth_levels)
     stand(model, centre_z=True)
     return model
