@@ -168,3 +168,13 @@ def server(tmp_path: Path) -> Iterator:
     yield start
     for one in started:
         one.stop()
+
+
+@pytest.fixture(scope="module")
+def service(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
+    """One started `Server` (process pool, defaults) for a whole module."""
+    one = Server(tmp_path_factory.mktemp("service"), {"build_pool": "process"})
+    try:
+        yield one.start()
+    finally:
+        one.stop()
