@@ -36,6 +36,7 @@ SIDES = ("left", "right")
 # armpit, neck base) is shaped and smoothed alike from coarse to fine, and the
 # cross-section's flare from the parent's section to the ellipse has one length.
 ROOT_BAND = 0.025  # metres
+MIN_RING = 0.002  # metres: stations closer than this share a ring
 SPLIT_SLACK = 0.3  # a gap between stations splits into rings once 1.3 steps long
 DOWN = (0.0, -1.0, 0.0)
 UP = (0.0, 1.0, 0.0)
@@ -215,9 +216,10 @@ def ring_lengths(
         cuts = [0.0, length, *(f * length for k, f in marks if k == i and 0 < f < 1)]
         if i == 0:
             cuts.append(root_band(length))
-        cuts = np.unique(np.round(cuts, 12))
+        cuts = np.sort(cuts)
+        cuts = cuts[np.concatenate([[True], np.diff(cuts) > MIN_RING])]  # no sliver rings
+        cuts[-1] = length
         gaps = np.diff(cuts)
-        gaps = gaps[gaps > 1e-9]
         longest = length / minima[i]
         reach = longest if step is None else min(step, longest)
         rings = np.maximum(1, np.ceil(gaps / reach - SPLIT_SLACK)).astype(int)
@@ -255,7 +257,7 @@ def grow_head(
     """A neck (named ``neck``) and a head (``name``, its child) extruded up from ``footprint``,
     with rings at the outlines' stations; the neck and head are rounded (`round_sections`)."""
     limb = grow_limb(model, footprint, UP, (neck, name), head.ring_lengths(step))
-    round_sections(model, limb, limb, UP, blend=root_band(head.neck_length))
+    round_sections(model, limb, limb, UP, blend=head.ring_lengths(step)[0][0])
     return limb
 
 
@@ -402,7 +404,8 @@ def grow_leg(
     limb = grow_limb(model, footprint, DOWN, names, leg.ring_lengths(step))
     foot = model.selection(names[2])
     above_ankle = limb - foot
-    round_sections(model, off(above_ankle, foot), limb, DOWN, blend=root_band(leg.thigh))
+    blend = leg.ring_lengths(step)[0][0]  # the root band's ring
+    round_sections(model, off(above_ankle, foot), limb, DOWN, blend=blend)
     return limb
 
 

@@ -133,7 +133,7 @@ def off_root(model: Model, part: Selection) -> Selection:
 
 # ---- round cross-sections (wave 2 §3) ----------------------------------------------------
 
-SECTION_POINTS = 33  # samples of a section curve (a polyline: degree-1 B-spline)
+SECTION_POINTS = 17  # samples of a section curve (a polyline: degree-1 B-spline)
 DISC_KINK = 2**-0.5  # the second pass's curve turns flat here (see `disc_factors`)
 MIN_REACH = 0.2  # of the half-extent: the least reach of a section across its centre
 

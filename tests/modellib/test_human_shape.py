@@ -133,10 +133,12 @@ def landmarks(p: HumanParams) -> dict[str, Limb]:
     }
 
 
-# where each segment is measured for squareness: clear of the blends at its root
+# where each segment is measured for squareness: clear of the blends at its root, and
+# for the shin of the band above the ankle, whose ring keeps the footprint's section
+# for the foot (the ankle is the feet's business)
 ROUND_SPANS = {
     "thigh": (0.2, 0.85),
-    "shin": (0.15, 0.85),
+    "shin": (0.15, 0.8),
     "upper arm": (0.45, 0.9),
     "forearm": (0.1, 0.8),
     "neck": (0.45, 0.9),
