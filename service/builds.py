@@ -28,7 +28,7 @@ import numpy as np
 from pydantic import ValidationError
 
 from modellib import Model, export, recipes
-from modellib.errors import MeshTooLargeError, ParameterError
+from modellib.errors import MeshTooLargeError, ParameterError, ProcModelError
 from modellib.recipes import Recipe, RecipeParams
 
 from . import metrics
@@ -257,7 +257,9 @@ class Builder:
 
         ``client`` (its address) is charged for the build; None (a batch item) is
         neither limited nor abandoned. Raises `RejectedParamsError` when the
-        parameters cannot be built (over a budget, or rejected by the recipe),
+        parameters cannot be built (over a budget, rejected by the recipe, or a
+        library error the build met, such as a threshold not reached: each
+        deterministic for the parameters),
         `BusyError`, `BuildAbandonedError` and `BuildCrashedError`.
         """
         params = _validate(recipe, canonical)
@@ -273,6 +275,11 @@ class Builder:
             self._count(recipe)
             fields = [error.param] if error.param in recipe.Params.model_fields else []
             raise RejectedParamsError("parameter", str(error), fields) from None
+        except ProcModelError as error:  # the recipe could not build these parameters
+            self._count(recipe)
+            named = str(error).partition(":")[0]
+            fields = [named] if named in recipe.Params.model_fields else []
+            raise RejectedParamsError("build", str(error), fields) from None
         except BuildTimeout as error:
             self._count(recipe)
             raise RejectedParamsError(

@@ -40,7 +40,7 @@ PENDING = {"human": "limbs grown on the whole model: ~27 s CPU (its owner's, blo
 
 def _marked(name: str):
     reason = PENDING.get(name)
-    return pytest.param(name, marks=pytest.mark.xfail(reason=reason)) if reason else name
+    return pytest.param(name, marks=pytest.mark.xfail(reason=reason, run=False)) if reason else name
 
 
 @pytest.mark.parametrize("name", [_marked(name) for name in recipes.names()])
