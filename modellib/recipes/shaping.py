@@ -136,6 +136,7 @@ def off_root(model: Model, part: Selection) -> Selection:
 SECTION_POINTS = 17  # samples of a section curve (a polyline: degree-1 B-spline)
 DISC_KINK = 2**-0.5  # the second pass's curve turns flat here (see `disc_factors`)
 MIN_REACH = 0.2  # of the half-extent: the least reach of a section across its centre
+MIN_COVER = 0.5  # sections whose every line crosses less of their box are left as they are
 
 
 def disc_factors(q: np.ndarray, weight: float) -> tuple[np.ndarray, np.ndarray]:
@@ -260,7 +261,11 @@ def round_mirrored(
     centre[a] = 0.0  # curves are swept along the axis: any position will do
     ring = model.vertices[root]
     ring = ring[ConvexHull(ring[:, [i for i in range(3) if i != a]]).vertices]  # in order
-    m, o = _first_axis(ring, a, centre, half)
+    m, o, cover = _first_axis(ring, a, centre, half)
+    if cover < MIN_COVER:  # a round-ish footprint (on a curved parent): keep its section
+        if part is not limbs[0][0]:
+            part.release()
+        return
     q = np.union1d(np.linspace(-1.0, 1.0, SECTION_POINTS), (-DISC_KINK, DISC_KINK))
     lows, highs = section_extents(ring[:, [m, o]], centre[o] + q * half[o])
     # (a footprint on a curved parent may not reach far across its box's centre line
@@ -283,17 +288,20 @@ def round_mirrored(
         part.release()
 
 
-def _first_axis(root: np.ndarray, a: int, centre: np.ndarray, half: np.ndarray) -> tuple[int, int]:
+def _first_axis(
+    root: np.ndarray, a: int, centre: np.ndarray, half: np.ndarray
+) -> tuple[int, int, float]:
     """``(m, o)``: the cross axes such that every line of constant o crosses the section
     (``root``: the root ring's hull, in order) over as much of its m-extent as possible,
-    ends included; the first pass stretches m along those lines to the section's box."""
+    ends included; the first pass stretches m along those lines to the section's box.
+    Also returns that least crossing, a fraction of the m-extent."""
     best = None
     for m, o in ([k for k in range(3) if k != a], [k for k in range(3) if k != a][::-1]):
         lows, highs = section_extents(root[:, [m, o]], centre[o] + np.linspace(-1, 1, 9) * half[o])
         cover = float(np.min(highs - lows)) / (2 * half[m])
         if best is None or cover > best[0] + 1e-9:
             best = (cover, m, o)
-    return best[1], best[2]
+    return best[1], best[2], best[0]
 
 
 def _slabs(model: Model, part: Selection, weight: np.ndarray) -> list[tuple[Selection, float]]:
