@@ -3,7 +3,9 @@
 `shape_side` is the one way a recipe shapes a part to a curve: proportional
 vertices (the outermost land on the curve, inner ones scale with them, so a
 grid never folds), one side of a centre line, at the recipes' sampling and
-tolerance. `profile` shapes a limb to the outline tables of `outlines`.
+tolerance. `profile` shapes a limb to the outline tables of `outlines`;
+`round_sections` shapes every ring of a limb to an ellipse, slab by slab along its
+axis (wave 2 §3), so limbs stay round at every level of detail.
 """
 
 from __future__ import annotations
