@@ -21,7 +21,7 @@ import io
 import json
 import time
 from collections import OrderedDict
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -40,18 +40,29 @@ from .pool import BuildPool, BuildTimeout
 _INDEX_ENTRIES = 16_384  # key -> parameters, to rebuild an evicted content address
 MODEL = "model"  # the pseudo-format of a frozen model in the stores
 
-#: CPU seconds of a build: ``fixed + per_face * estimated faces``, per recipe, an upper
-#: bound with a margin of about 1.5 over each recipe's worst case in its schema as
-#: measured here (2 cores, ``bench/REPORT.md``: Luggage 2.1 s at an estimate of 158k
-#: faces, egg human 3.9 s at 982k, human 3.8 s at 437k); `DEFAULT_COST` for the others.
-COSTS: dict[str, tuple[float, float]] = {
-    "table": (0.1, 2e-5),
-    "chair": (0.1, 2e-5),
-    "egg_human": (0.3, 6e-6),
-    "human": (0.3, 1.2e-5),
-    "luggage": (0.3, 2e-5),
+
+@dataclass(frozen=True)
+class Cost:
+    """CPU seconds of a build: ``fixed + per_face * estimated faces + sum(per_unit[field] *
+    value)`` (the last for steps whose cost is not in faces, such as each leg's)."""
+
+    fixed: float
+    per_face: float
+    per_unit: dict[str, float] = field(default_factory=dict)
+
+
+#: Each recipe's `Cost`: an upper bound with a margin of 1.5 or more over its worst
+#: case in its schema as measured here (2 cores, ``bench/REPORT.md``: Luggage 1.7 s at
+#: 64 legs and 16k faces, egg human 3.9 s at an estimate of 982k faces, human 1.6 s
+#: at 485k); `DEFAULT_COST` for the others.
+COSTS: dict[str, Cost] = {
+    "table": Cost(0.1, 2e-5),
+    "chair": Cost(0.1, 2e-5),
+    "egg_human": Cost(0.3, 6e-6),
+    "human": Cost(0.3, 1.2e-5),
+    "luggage": Cost(0.3, 2e-5, {"num_legs": 0.04}),
 }
-DEFAULT_COST = (0.3, 2e-5)
+DEFAULT_COST = Cost(0.3, 2e-5)
 
 
 @dataclass(frozen=True, slots=True)
@@ -115,8 +126,9 @@ def estimate_seconds(recipe: Recipe, params: RecipeParams) -> float | None:
     """CPU seconds the build of ``params`` would take (`COSTS`), None without a face estimate."""
     if recipe.estimate_faces is None:
         return None
-    fixed, per_face = COSTS.get(recipe.name, DEFAULT_COST)
-    return fixed + per_face * recipe.estimate_faces(params)
+    cost = COSTS.get(recipe.name, DEFAULT_COST)
+    units = sum(rate * getattr(params, name) for name, rate in cost.per_unit.items())
+    return cost.fixed + cost.per_face * recipe.estimate_faces(params) + units
 
 
 def _culprits(recipe: Recipe, params: RecipeParams, estimate: Any, value: float) -> list[str]:

@@ -76,8 +76,8 @@ def test_builds_whose_clients_left_are_dropped_before_they_start(server):
         build_pool="process", build_workers=1, max_queued_builds=64, max_client_builds=64
     )
 
-    def flood(i: int):  # about half a second each
-        return post(service.base, {**slow(i), "num_legs": 16}, timeout=0.5)
+    def flood(i: int):  # a few tenths of a second each
+        return post(service.base, {**slow(i), "num_legs": 2}, timeout=0.5)
 
     with ThreadPoolExecutor(30) as pool:
         gone = list(pool.map(flood, range(30)))
