@@ -259,12 +259,10 @@ def build_human(p: HumanParams) -> Model:
 
     The steps of Algorithm 1, in the order that keeps every limb's footprint on the
     bare block: createTorso; the head, arm and leg selections on it; torsoCurves;
-    then createHead, createArm (both arms at once) and createLeg, each of which grows
-    its limb with round sections and then shapes it to its own curves (headCurves,
-    armCurves, legCurves). The seed shapes everything last; here the limbs grow from
-    the shaped torso, because a limb's root ring is the torso's (shaping the torso
-    afterwards would move the roots and not the rings beside them) and a foot grows
-    from its shaped leg. Each limb grows on its footprints' patch, grafted back.
+    then createHead, createArm and createLeg, each of which grows its limb and then
+    shapes it to its own curves (headCurves, armCurves, legCurves), since a foot
+    grows from its shaped leg. The seed shapes everything last; here the limbs
+    grow from the shaped torso.
     """
     plan = Plan.of(p)
     model, torso, _ = create_torso(

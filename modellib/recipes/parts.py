@@ -2,16 +2,12 @@
 Algorithm 1's createHead / createArm / createLeg and their curves; spec §5.2–5.4).
 
 Each procedure grows a limb from a footprint selection by repeated extrusion
-(``grow_*``), with a ring at every station of its outline and at a short root
-band (`ring_lengths`), so every landmark is sampled alike at every level of
-detail; names its parts (each a child of the part it grows from, so child ⊆
-parent); rounds every ring's section to an ellipse (`shaping.round_sections`);
-then shapes it to its outline table (``*_curves``, see `outlines`). A procedure
-depends only on its footprint and on the sizes in its spec (`HeadSpec`,
-`ArmSpec`, `LegSpec`), never on the body it is attached to, so the human, the
-egg-shaped human, the Luggage and the quadruped share them; `create_arms` grows
-a figure's two arms and shapes both with the same calls. A spec also says how
-many rings each segment gets (``rings``), which the face estimates use.
+(``grow_*``), names its parts (each a child of the part it grows from, so
+child ⊆ parent), then shapes it to its outline table (``*_curves``, see
+`outlines`). A procedure depends only on its footprint and on the sizes in
+its spec (`HeadSpec`, `ArmSpec`, `LegSpec`), never on the body it is attached
+to, so the human, the egg-shaped human and the Luggage share them. A spec also
+says how many rings each segment gets (``rings``), which the face estimates use.
 """
 
 from __future__ import annotations

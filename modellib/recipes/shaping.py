@@ -3,9 +3,7 @@
 `shape_side` is the one way a recipe shapes a part to a curve: proportional
 vertices (the outermost land on the curve, inner ones scale with them, so a
 grid never folds), one side of a centre line, at the recipes' sampling and
-tolerance. `profile` shapes a limb to the outline tables of `outlines`;
-`round_sections` shapes every ring of a limb to an ellipse, slab by slab along its
-axis (wave 2 §3), so limbs stay round at every level of detail.
+tolerance. `profile` shapes a limb to the outline tables of `outlines`.
 """
 
 from __future__ import annotations
@@ -138,7 +136,6 @@ def off_root(model: Model, part: Selection) -> Selection:
 SECTION_POINTS = 17  # samples of a section curve (a polyline: degree-1 B-spline)
 DISC_KINK = 2**-0.5  # the second pass's curve turns flat here (see `disc_factors`)
 MIN_REACH = 0.2  # of the half-extent: the least reach of a section across its centre
-MIN_COVER = 0.5  # sections whose every line crosses less of their box are left as they are
 
 
 def disc_factors(q: np.ndarray, weight: float) -> tuple[np.ndarray, np.ndarray]:
@@ -263,11 +260,7 @@ def round_mirrored(
     centre[a] = 0.0  # curves are swept along the axis: any position will do
     ring = model.vertices[root]
     ring = ring[ConvexHull(ring[:, [i for i in range(3) if i != a]]).vertices]  # in order
-    m, o, cover = _first_axis(ring, a, centre, half)
-    if cover < MIN_COVER:  # a round-ish footprint (on a curved parent): keep its section
-        if part is not limbs[0][0]:
-            part.release()
-        return
+    m, o = _first_axis(ring, a, centre, half)
     q = np.union1d(np.linspace(-1.0, 1.0, SECTION_POINTS), (-DISC_KINK, DISC_KINK))
     lows, highs = section_extents(ring[:, [m, o]], centre[o] + q * half[o])
     # (a footprint on a curved parent may not reach far across its box's centre line
@@ -290,20 +283,17 @@ def round_mirrored(
         part.release()
 
 
-def _first_axis(
-    root: np.ndarray, a: int, centre: np.ndarray, half: np.ndarray
-) -> tuple[int, int, float]:
+def _first_axis(root: np.ndarray, a: int, centre: np.ndarray, half: np.ndarray) -> tuple[int, int]:
     """``(m, o)``: the cross axes such that every line of constant o crosses the section
     (``root``: the root ring's hull, in order) over as much of its m-extent as possible,
-    ends included; the first pass stretches m along those lines to the section's box.
-    Also returns that least crossing, a fraction of the m-extent."""
+    ends included; the first pass stretches m along those lines to the section's box."""
     best = None
     for m, o in ([k for k in range(3) if k != a], [k for k in range(3) if k != a][::-1]):
         lows, highs = section_extents(root[:, [m, o]], centre[o] + np.linspace(-1, 1, 9) * half[o])
         cover = float(np.min(highs - lows)) / (2 * half[m])
         if best is None or cover > best[0] + 1e-9:
             best = (cover, m, o)
-    return best[1], best[2], best[0]
+    return best[1], best[2]
 
 
 def _slabs(model: Model, part: Selection, weight: np.ndarray) -> list[tuple[Selection, float]]:
