@@ -11,15 +11,17 @@
    on a front split down its middle one level does it, and the face on the middle
    edge is a diamond there.
 2. **Chin and nose.** Both are extruded forward together by the chin's depth, then
-   the nose again to its own, and the nose is shaped to a wedge (flush at the
-   bridge, proudest at the tip). In the side outline the chin stands forward of
-   the mouth above it and of the jaw line, which runs back and down to the neck.
+   the nose again to its own (their footprints first shaped narrower across, the
+   faces around them following), and the nose is shaped to a wedge (flush at the
+   bridge, proudest at the tip). In the side outline
+   the chin stands forward of the mouth above it and of the jaw line, which runs
+   back and down to the neck.
 3. **Ears.** The middle of each side of the head at eye-to-nose height (selected
-   before the nose changes the head's box) is extruded outward by one ring, by the
-   same call with mirrored directions, when the side has faces there.
+   before the nose changes the head's box, widened until it holds a face) is
+   extruded outward by one ring, by the same call with mirrored directions.
 
-The parts are named ``nose``, ``chin``, ``left_ear`` and ``right_ear``, children of
-the head.
+The parts are named ``face`` (the refined front patches) with its children ``nose``
+and ``chin``, and ``left_ear`` and ``right_ear``, children of the head.
 """
 
 from __future__ import annotations
@@ -35,20 +37,25 @@ from ..model import Model
 from ..selection import Selection
 from .shaping import AXIS, DEGREE, shape_side
 
-FRONT = ((0.0, 0.0, 1.0), 0.7)  # faces facing forward within 45°
+# the patches face forward within 45°, or wider cones where a deep or narrow head's
+# outline leaves its front rounded
+FRONT_CONES = (0.7, 0.4, 0.1)
 # bands of the head's height (from its bottom) and slabs across its width
-NOSE_Y = (0.36, 0.64)  # the nose's patch, from the mouth to the brow ...
+# the nose's patch, from the mouth to the brow (the first band that holds a face; the
+# head's rings fall at other heights where the shoulders slope steeply) ...
+NOSE_Y = ((0.36, 0.64), (0.3, 0.7), (0.24, 0.76))
 NOSE_X = (0.24, 0.76)  # ... and the nose's slab across it (about half the head's width)
-CHIN_Y = (0.0, 0.24)  # the chin's patch at the bottom of the head ...
+CHIN_Y = ((0.0, 0.24), (0.0, 0.3), (0.0, 0.36))  # the chin's patch at the head's bottom ...
 CHIN_X = (0.24, 0.76)  # ... and its slab
 NOSE_DEPTH = 0.11  # of the head's height: how far the nose's tip stands out of the face
 CHIN_DEPTH = 0.05  # and the chin
 NOSE_BRIDGE = 0.25  # the bridge (top of the nose) stands out this fraction of the tip
 NOSE_WIDTH = 0.45  # the nose's footprint is narrowed to this fraction across (x) ...
 CHIN_WIDTH = 0.75  # ... and the chin's
-EAR_Y = (0.36, 0.7)  # the ears: this band of the head's height ...
-EAR_Z = (0.3, 0.7)  # ... in the middle of its depth
-EAR_DEPTH = 0.06  # of the head's height
+# the ears: a band of the head's height behind the middle of its depth, the first pair that
+# holds a face (a coarse head's side is one face across its depth)
+EAR_BOXES = (((0.36, 0.7), (0.05, 0.5)), ((0.3, 0.76), (0.0, 0.55)), ((0.24, 0.8), (0.0, 1.0)))
+EAR_DEPTH = 0.05  # of the head's height
 MAX_REFINEMENTS = 3  # a front of one column needs 2
 
 
@@ -82,20 +89,37 @@ def _ratios(sel: Selection, box: tuple[np.ndarray, np.ndarray], band: tuple) -> 
     return (a, b)
 
 
+def front_patch(
+    head: Selection, bands: tuple[tuple[float, float], ...]
+) -> tuple[Selection, tuple[float, float]]:
+    """The faces of ``head`` facing forward in the first of ``bands`` (y ratios) and of
+    `FRONT_CONES` that hold any, and that band. Raises `ParameterError` when none does."""
+    for band in bands:
+        for min_cos in FRONT_CONES:
+            sel = head.select(y=band, facing=((0.0, 0.0, 1.0), min_cos))
+            if sel.num_faces:
+                return sel, band
+            sel.release()
+    raise ParameterError("head", f"the head has no face facing forward in the bands {bands}")
+
+
 def feature_patches(
     model: Model, head: Selection, max_refinements: int
 ) -> tuple[Selection, Selection]:
     """The nose's and the chin's footprints on the front of ``head``, refined until
-    both hold a face: ``(nose, chin)`` (named)."""
+    both hold a face: ``(nose, chin)``, disjoint, children of the two patches together,
+    which are named ``face`` (the front where the features grow)."""
     box = head.bounding_box()
-    bands = {"nose": (NOSE_Y, NOSE_X), "chin": (CHIN_Y, CHIN_X)}
-    patches = {name: head.select(y=y, facing=FRONT) for name, (y, _) in bands.items()}
-    both = patches["nose"] | patches["chin"]
+    slabs = {"nose": NOSE_X, "chin": CHIN_X}
+    patches = {"nose": front_patch(head, NOSE_Y), "chin": front_patch(head, CHIN_Y)}
+    both = patches["nose"][0] | patches["chin"][0]
+    face = head.where(both.face_mask(), name="face")
     for level in range(max_refinements + 1):
         found = {
-            name: patch.select(x=bands[name][1], y=_ratios(patch, box, bands[name][0]))
-            for name, patch in patches.items()
+            name: patch.select(x=slabs[name], y=_ratios(patch, box, band))
+            for name, (patch, band) in patches.items()
         }
+        found["chin"] = found["chin"] - found["nose"]
         if all(sel.num_faces for sel in found.values()):
             break
         for sel in found.values():
@@ -106,7 +130,9 @@ def feature_patches(
             )
         model.subdivide(both, smoothness=0.0)
     both.release()
-    return found["nose"], found["chin"]
+    for patch, _ in patches.values():
+        patch.release()
+    return face & found["nose"], face & found["chin"]
 
 
 def narrow(model: Model, nose: Selection, chin: Selection) -> None:
@@ -136,11 +162,17 @@ def wedge(model: Model, nose: Selection, root: float, depth: float) -> None:
 
 
 def ear_footprints(head: Selection) -> dict[str, Selection]:
-    """The faces on each side of ``head`` where an ear grows (possibly none)."""
-    return {
-        side: head.select(x=x, y=EAR_Y, z=EAR_Z, facing=((out, 0.0, 0.0), 0.7))
-        for side, out, x in (("left", 1.0, (0.9, 1.0)), ("right", -1.0, (0.0, 0.1)))
-    }
+    """The faces on each side of ``head`` where an ear grows: those facing that side in
+    the first of `EAR_BOXES` that holds any (no entry for a side where none does)."""
+    ears = {}
+    for side, out, x in (("left", 1.0, (0.6, 1.0)), ("right", -1.0, (0.0, 0.4))):
+        for y, z in EAR_BOXES:
+            sel = head.select(x=x, y=y, z=z, facing=((out, 0.0, 0.0), 0.7))
+            if sel.num_faces:
+                ears[side] = sel
+                break
+            sel.release()
+    return ears
 
 
 def create_face(
@@ -153,7 +185,8 @@ def create_face(
 ) -> Selection:
     """A nose, a chin and (with ``ears``, where they fit) two ears on ``head``.
 
-    Returns the named ``nose`` selection (a child of ``head``). Raises
+    Returns the named ``nose`` selection (a child of ``face``, the front patches it
+    and the ``chin`` grow from, a child of ``head``). Raises
     `ThresholdNotReachedError` when the nose's or the chin's patch holds no face
     after ``max_refinements`` levels.
     """
@@ -168,9 +201,7 @@ def create_face(
     chin.select(name="chin")
     wedge(model, named, root, nose_depth)
     for side, ear in sides.items():
-        if ear.num_faces:
-            out = 1.0 if side == "left" else -1.0
-            model.extrude(ear, (out * EAR_DEPTH * spec.head_height, 0.0, 0.0))
-            ear.select(name=f"{side}_ear")
-        ear.release()
+        out = 1.0 if side == "left" else -1.0
+        model.extrude(ear, (out * EAR_DEPTH * spec.head_height, 0.0, 0.0))
+        ear.select(name=f"{side}_ear")
     return named
