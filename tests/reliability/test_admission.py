@@ -11,7 +11,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 
 import httpx
-from conftest import metric, wait_until
+from processes import metric, wait_until
 
 URL = "/api/recipes/luggage/model"
 

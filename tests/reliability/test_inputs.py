@@ -14,9 +14,9 @@ import time
 
 import httpx
 import pytest
-from conftest import metric
 from fastapi import FastAPI
 from fastapi.routing import APIRoute
+from processes import metric
 
 from service.app import create_app
 from service.config import Settings

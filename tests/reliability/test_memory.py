@@ -15,7 +15,7 @@ import threading
 import time
 
 import httpx
-from conftest import metric, tree_rss
+from processes import metric, tree_rss
 
 SECONDS = 60
 CACHE = 64 * 2**20

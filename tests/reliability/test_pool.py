@@ -16,7 +16,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import httpx
 import pytest
-from conftest import metric, wait_until
+from processes import metric, wait_until
 
 from service.pool import BuildPool, BuildTimeout
 

@@ -10,7 +10,7 @@ format. (Two ``--workers`` answering each other's addresses: tests/scaleout.)
 
 import httpx
 import pytest
-from conftest import metric
+from processes import metric
 
 from modellib import export, recipes
 from service.builds import Built, export_model, freeze, thaw
