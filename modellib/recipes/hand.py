@@ -45,12 +45,19 @@ THUMB_LENGTH = 0.8  # of the middle finger
 THUMB_ANGLE = 30.0  # degrees from straight forward (+z) towards ``out``
 # the knuckles face along the arm within 45°, or within wider cones where a coarse arm
 # grown from a sloping shoulder leaves its end tilted
-END_CONES = (0.7, 0.4, 0.1)
-KNUCKLE_GAP = 0.12  # of a finger's slab, off each side: the gap between two fingers
+# (fraction of the palm's length at its far end, cone), the first pair that holds a face
+END_CONES = ((0.5, 0.7), (0.5, 0.4), (1.0, 0.4), (1.0, 0.1))
+KNUCKLE_FACES = 64  # the knuckles' first refinement aims at this many faces (8 × 8 cells)
+KNUCKLE_GAP = 0.08  # of a finger's slab, off each side: the gap between two fingers
 KNUCKLE_BAND = (0.05, 0.95)  # the fingers' slab across the palm's thickness (y)
-THUMB_REACH = (0.4, 0.7)  # the thumb grows from the palm's wrist end: this fraction of its
-# length (the first that holds a face facing the thumb's direction within THUMB_FACING)
-THUMB_FACING = 0.3
+# the thumb grows from the palm's wrist end: the faces in this fraction of its length whose
+# normals lie within this cone of the thumb's direction (the first pair that holds any;
+# a palm flaring steeply from a thick wrist leaves its sides facing back)
+THUMB_FOOTPRINTS = ((0.4, 0.3), (0.7, 0.3), (0.4, 0.1), (0.7, 0.1))
+# else the faces facing forward within these cones in these fractions (a short, flaring
+# or steeply tilted palm), the knuckles left out
+THUMB_FRONT = ((0.7, 0.0), (1.0, 0.2))
+THUMB_MIN_DOT = 0.3  # the thumb grows at least this steeply out of its footprint
 TIP_WIDTH = 0.78  # a fingertip's width as a fraction of the finger's root
 TIP_THICKNESS = 0.72  # a fingertip's thickness as a fraction of the root
 THUMB_TIP = 0.5  # the thumb's tip thickness as a fraction of its root
@@ -83,18 +90,19 @@ def finger_slabs() -> np.ndarray:
 
 
 def knuckle_levels(faces: int) -> int:
-    """√2 levels that make an end of ``faces`` faces about 8 columns wide (one column
-    per finger and per gap): ``2 ceil(log2(8 / sqrt(faces)))``, at least 0."""
-    return max(0, 2 * math.ceil(math.log2(8 / math.sqrt(max(faces, 1)))))
+    """√2 levels that first refine an end of ``faces`` faces towards `KNUCKLE_FACES`:
+    ``floor(log2(KNUCKLE_FACES / faces)) - 1``, at least 0 (an isolated face's first
+    level makes four, and each further level about doubles them)."""
+    return max(0, math.floor(math.log2(KNUCKLE_FACES / max(faces, 1))) - 1)
 
 
 def hand_faces_bound(end: int, ring: int) -> int:
     """Upper estimate of the faces `create_hands` adds to one palm whose far end has
-    ``end`` faces and whose rings add ``ring`` faces: the end refined by
-    `knuckle_levels` (each level at most doubles it, plus its border), four fingers of
-    `FINGER_RINGS` rings around at most twice the refined end's faces, and a thumb
-    around at most four rings' front faces."""
-    refined = max(end, 2 * end * 2 ** knuckle_levels(end))
+    ``end`` faces and whose rings add ``ring`` faces: the end refined to at most four
+    times `KNUCKLE_FACES` (or kept; two levels past the first step's aim), four fingers
+    of `FINGER_RINGS` rings around at most twice its faces, and a thumb around at most
+    four rings' front faces."""
+    refined = max(end, 4 * KNUCKLE_FACES)
     return refined + FINGER_RINGS * (2 * refined + 16 + 4 * ring)
 
 
@@ -122,29 +130,36 @@ def slab_counts(model: Model, region: Selection) -> np.ndarray:
 
 
 def largest_piece(model: Model, sel: Selection) -> np.ndarray:
-    """(F,) bool: the largest edge-connected piece of ``sel``'s faces (the first of equal
-    ones), so that a footprint never holds two faces that touch only at a vertex."""
+    """(F,) bool: the largest edge-connected piece of ``sel``'s faces, so that a footprint
+    never holds two faces that touch only at a vertex. Of equal pieces, the one whose
+    centre is nearest the selection's centre in y, then z, then lowest (y and z do not
+    change between mirror images in x, so both hands choose alike)."""
     mask = sel.face_mask()
     faces = np.flatnonzero(mask)
+    piece = np.zeros_like(mask)
+    if len(faces) == 0:
+        return piece
     topo = model.topology
     a, b = (topo.face_of_corner[c] for c in topo.twin_pairs)
     inside = mask[a] & mask[b]
     index = np.full(len(mask), -1, dtype=np.int64)
     index[faces] = np.arange(len(faces))
     labels = grouping.connected_labels(len(faces), index[a[inside]], index[b[inside]])
-    piece = np.zeros_like(mask)
-    if len(faces):
-        piece[faces[labels == np.argmax(np.bincount(labels))]] = True
+    sizes = np.bincount(labels)
+    centres = grouping.segment_sum(model.vertices[model.corners], model.offsets)[faces]
+    centres /= model.face_sizes[faces][:, None]
+    off = centres - centres.mean(axis=0)
+    y, z = (np.round(np.bincount(labels, off[:, k]) / sizes, 9) for k in (1, 2))
+    best = np.lexsort((z, y, np.abs(z), np.abs(y), -sizes))[0]
+    piece[faces[labels == best]] = True
     return piece
 
 
 def refine_knuckles(model: Model, ends: Sequence[Selection], most: int) -> None:
-    """Flat-subdivide the knuckles ``ends`` together until each finger slab of each holds
-    a face (Algorithm 4's loop): first by `knuckle_levels` at once, then one level at a
-    time, at most ``most`` levels in all."""
-    union = ends[0]
-    for end in ends[1:]:
-        union = union | end
+    """Flat-subdivide the knuckles ``ends`` together (Algorithm 4's loop) until each of
+    their finger slabs holds a face: first by `knuckle_levels` at once, then one level
+    at a time, at most ``most`` levels in all."""
+    union = _union(ends)
     levels = min(most, knuckle_levels(min(end.num_faces for end in ends)))
     done = 0
     while True:
@@ -196,8 +211,9 @@ def arch(model: Model, fingers: Selection, out: float, root: float, length: floa
 
 
 def _union(selections: Sequence[Selection]) -> Selection:
-    union = selections[0]
-    for sel in selections[1:]:
+    """A new anonymous selection of the faces of all ``selections`` (one or more)."""
+    union = selections[0] | selections[-1]
+    for sel in selections[1:-1]:
         union = union | sel
     return union
 
@@ -214,8 +230,8 @@ def finger_footprint(model: Model, end: Selection, slab: np.ndarray, name: str) 
 def palm_end(palm: Selection, out: float) -> Selection:
     """The palm's faces at its far end that face along the arm (the knuckles), within the
     first of `END_CONES` that holds any. Raises `ParameterError` when none does."""
-    end = (0.5, 1.0) if out > 0 else (0.0, 0.5)
-    for min_cos in END_CONES:
+    for reach, min_cos in END_CONES:
+        end = (1.0 - reach, 1.0) if out > 0 else (0.0, reach)
         sel = palm.select(x=end, facing=((out, 0.0, 0.0), min_cos))
         if sel.num_faces:
             return sel
@@ -229,15 +245,19 @@ def thumb_direction(out: float) -> np.ndarray:
     return np.array([out * math.sin(a), 0.0, math.cos(a)])
 
 
-def thumb_footprint(palm: Selection, out: float, name: str) -> Selection:
-    """The palm's faces near the wrist that face the thumb's way (named ``name``).
+def thumb_footprint(palm: Selection, out: float, name: str, knuckles: Selection) -> Selection:
+    """The palm's faces near the wrist that face the thumb's way (named ``name``), less
+    the ``knuckles``.
 
-    Raises `ParameterError` when even the widest `THUMB_REACH` holds none.
+    Raises `ParameterError` when none of `THUMB_FOOTPRINTS`, nor `THUMB_FRONT` facing
+    forward, holds any.
     """
-    for reach in THUMB_REACH:
+    d = tuple(thumb_direction(out))
+    tries = [(reach, (d, cos)) for reach, cos in THUMB_FOOTPRINTS]
+    tries += [(reach, ((0.0, 0.0, 1.0), cos)) for reach, cos in THUMB_FRONT]
+    for reach, facing in tries:
         wrist = (0.0, reach) if out > 0 else (1.0 - reach, 1.0)
-        facing = (tuple(thumb_direction(out)), THUMB_FACING)
-        sel = palm.select(x=wrist, facing=facing)  # type: ignore[arg-type]
+        sel = palm.select(x=wrist, facing=facing) - knuckles  # type: ignore[arg-type]
         if sel.num_faces:
             named = palm.where(largest_piece(palm.model, sel), name)
             sel.release()
@@ -246,11 +266,25 @@ def thumb_footprint(palm: Selection, out: float, name: str) -> Selection:
     raise ParameterError("hand", "the palm has no face near the wrist for the thumb")
 
 
+def thumb_axis(model: Model, footprint: Selection, out: float) -> np.ndarray:
+    """(3,) unit direction a thumb grows in from ``footprint``: `thumb_direction`, turned
+    towards the footprint's mean normal when it would leave less steeply than
+    `THUMB_MIN_DOT` (so the extrusion never folds into the palm)."""
+    d = thumb_direction(out)
+    normal = model.face_normals()[footprint.face_indices()].sum(axis=0)
+    normal /= np.linalg.norm(normal)
+    if d @ normal < THUMB_MIN_DOT:
+        d = d + 2.0 * normal
+        d /= np.linalg.norm(d)
+    return d
+
+
 def create_hands(
     model: Model,
     palms: Mapping[str, Selection],
     spec: HandSpec,
     *,
+    prefixes: Mapping[str, str] | None = None,
     max_refinements: int = MAX_REFINEMENTS,
 ) -> dict[str, list[Selection]]:
     """Five fingers on each palm of ``palms`` ({"left": …, "right": …}).
@@ -259,9 +293,10 @@ def create_hands(
     ----------
     model : the model holding the palms
     palms : side -> the palm, a prism along +x ("left") or -x ("right") ending in
-        faces that face that way; the parts are named ``{side}_finger_1`` (the
-        thumb) … ``{side}_finger_5``, children of the palm's named selection
+        faces that face that way; the parts are named ``{prefix}finger_1`` (the
+        thumb) … ``{prefix}finger_5``, children of the palm's named selection
     spec : the fingers' sizes
+    prefixes : side -> prefix of its part names (default ``side + "_"``)
     max_refinements : √2 levels allowed for the knuckles
 
     Returns
@@ -276,18 +311,19 @@ def create_hands(
         A palm has no front-facing faces near the wrist for the thumb.
     """
     outs = {side: 1.0 if side == "left" else -1.0 for side in palms}
+    names = {side: (prefixes or {}).get(side, f"{side}_") + "finger_" for side in palms}
     thumbs, ends = {}, {}
     for side, palm in palms.items():
         out = outs[side]
-        thumbs[side] = thumb_footprint(palm, out, f"{side}_finger_1")
         ends[side] = palm_end(palm, out)
+        thumbs[side] = thumb_footprint(palm, out, f"{names[side]}1", ends[side])
     refine_knuckles(model, list(ends.values()), max_refinements)
     fingers, roots = {}, {}
     for side, end in ends.items():
         out = outs[side]
         roots[side] = end.bounding_box()[1 if out > 0 else 0][0]
         fingers[side] = [
-            finger_footprint(model, end, slab, f"{side}_finger_{i}")
+            finger_footprint(model, end, slab, f"{names[side]}{i}")
             for i, slab in enumerate(finger_slabs(), start=2)
         ]
         caps = _union(fingers[side])
@@ -329,7 +365,7 @@ def grow_thumbs(
     towards their tips (from the palm side up)."""
     root = max(t.bounding_box()[1][2] for t in thumbs.values())  # the root rings' front
     for side, thumb in thumbs.items():
-        step = thumb_direction(outs[side]) * length / FINGER_RINGS
+        step = thumb_axis(model, thumb, outs[side]) * length / FINGER_RINGS
         caps: Selection = thumb
         for _ in range(FINGER_RINGS):
             caps = model.extrude(caps, step)
