@@ -44,9 +44,11 @@ FRONT_CONES = (0.7, 0.4, 0.1)
 # the nose's patch, from the mouth to the brow (the first band that holds a face; the
 # head's rings fall at other heights where the shoulders slope steeply) ...
 NOSE_Y = ((0.36, 0.64), (0.3, 0.7), (0.24, 0.76))
-NOSE_X = (0.24, 0.76)  # ... and the nose's slab across it (about half the head's width)
+# ... and the nose's slab across it: a quarter of the head's width, or, where that holds
+# no face, half (the diamond on the middle edge of a front two faces wide)
+NOSE_X = ((0.37, 0.63), (0.24, 0.76))
 CHIN_Y = ((0.0, 0.24), (0.0, 0.3), (0.0, 0.36))  # the chin's patch at the head's bottom ...
-CHIN_X = (0.24, 0.76)  # ... and its slab
+CHIN_X = ((0.3, 0.7), (0.24, 0.76))  # ... and its slabs
 NOSE_DEPTH = 0.11  # of the head's height: how far the nose's tip stands out of the face
 CHIN_DEPTH = 0.05  # and the chin
 NOSE_BRIDGE = 0.25  # the bridge (top of the nose) stands out this fraction of the tip
@@ -55,7 +57,7 @@ CHIN_WIDTH = 0.75  # ... and the chin's
 # the ears: a band of the head's height behind the middle of its depth, the first pair that
 # holds a face (a coarse head's side is one face across its depth)
 EAR_BOXES = (((0.36, 0.7), (0.05, 0.5)), ((0.3, 0.76), (0.0, 0.55)), ((0.24, 0.8), (0.0, 1.0)))
-EAR_DEPTH = 0.05  # of the head's height
+EAR_DEPTH = 0.04  # of the head's height
 MAX_REFINEMENTS = 3  # a front of one column needs 2
 
 
@@ -103,6 +105,17 @@ def front_patch(
     raise ParameterError("head", f"the head has no face facing forward in the bands {bands}")
 
 
+def _first_holding(patch: Selection, slabs: tuple, band: tuple[float, float]) -> Selection:
+    """``patch.select(x=slab, y=band)`` for the first of ``slabs`` that holds a face (the
+    last one's, possibly empty, when none does)."""
+    for slab in slabs[:-1]:
+        sel = patch.select(x=slab, y=band)
+        if sel.num_faces:
+            return sel
+        sel.release()
+    return patch.select(x=slabs[-1], y=band)
+
+
 def feature_patches(
     model: Model, head: Selection, max_refinements: int
 ) -> tuple[Selection, Selection]:
@@ -116,7 +129,7 @@ def feature_patches(
     face = head.where(both.face_mask(), name="face")
     for level in range(max_refinements + 1):
         found = {
-            name: patch.select(x=slabs[name], y=_ratios(patch, box, band))
+            name: _first_holding(patch, slabs[name], _ratios(patch, box, band))
             for name, (patch, band) in patches.items()
         }
         found["chin"] = found["chin"] - found["nose"]
