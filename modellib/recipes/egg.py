@@ -16,6 +16,7 @@ from ..curves import Bezier
 from ..model import Model
 from . import fields
 from .blocks import graft, patch_of, ring_faces, smooth, stand
+from .hand import hand_faces_bound
 from .parts import (
     SIDES,
     ArmSpec,
@@ -97,6 +98,7 @@ class EggParams(RecipeParams):
         total = model.num_faces
         for side in SIDES:
             total += ring_faces(arms[side]) * sum(arm.rings(step))
+            total += hand_faces_bound(arms[side].num_faces, ring_faces(arms[side]))
             ring = ring_faces(legs[side])
             total += leg.faces(ring, ring, step)
         return total * 2**self.smooth_levels

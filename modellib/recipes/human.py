@@ -23,6 +23,8 @@ from ..model import Model
 from ..selection import Selection
 from . import fields
 from .blocks import FOOTPRINT_Y, graft, patch_of, smooth, stand
+from .face import face_faces_bound
+from .hand import hand_faces_bound
 from .parts import (
     SIDES,
     ArmSpec,
@@ -156,6 +158,9 @@ class HumanParams(RecipeParams):
         arm = 2 * (plan.arm_rows + plan.arm_cols) * sum(plan.arm.rings(u))
         k = g.nx // 2  # the torso columns under one leg
         leg = plan.leg.faces(2 * (k + g.nz), k, u)
+        head += face_faces_bound(2 * (_cells_within(HEAD_X, g.nx) + g.nz))
+        rows, cols = plan.arm_rows, plan.arm_cols
+        arm += hand_faces_bound(rows * cols, 2 * (rows + cols))
         return (g.num_faces + head + 2 * (arm + leg)) * 2**self.smooth_levels
 
 

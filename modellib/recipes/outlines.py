@@ -97,11 +97,11 @@ FOOT = FootOutline(
 ARM = Outline(  # T-pose: upper arm, forearm, hand (palm down); reference: half the thickness
     # ANSUR II men: upper arm (biceps) 0.32 m, forearm 0.28 (its fullest, below the elbow),
     # wrist 0.175; the deltoid caps the shoulder and the elbow is narrower than both
-    names=("shoulder", "deltoid", "elbow", "forearm", "wrist", "palm", "fingertips"),
+    names=("shoulder", "deltoid", "elbow", "forearm", "wrist", "palm", "knuckles"),
     stations=((0, 0.0), (0, 0.2), (0, 1.0), (1, 0.25), (1, 1.0), (2, 0.45), (2, 1.0)),
-    sides=(1.0, 1.3, 0.7, 1.0, 0.43, 0.28, 0.18),  # thickness (y)
-    front=(1.0, 1.22, 0.76, 1.1, 0.65, 0.9, 0.75),  # width (z), the same to the back
-    back=(1.0, 1.22, 0.76, 1.1, 0.65, 0.9, 0.75),
+    sides=(1.0, 1.3, 0.7, 1.0, 0.43, 0.28, 0.26),  # thickness (y)
+    front=(1.0, 1.22, 0.76, 1.1, 0.65, 0.9, 0.88),  # width (z), the same to the back
+    back=(1.0, 1.22, 0.76, 1.1, 0.65, 0.9, 0.88),
 )
 NECK = Outline(  # the neck segment; reference: half the neck's width (ANSUR II: 0.38 m round)
     names=("neck base", "chin"),

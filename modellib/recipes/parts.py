@@ -22,7 +22,9 @@ from ..errors import EmptySelectionError, ParameterError
 from ..model import Model
 from ..selection import Selection
 from .blocks import steps_for
+from .face import FaceSpec, create_face
 from .foot import FOOT_RINGS, foot_curves, foot_model, grow_foot, toe_faces_bound
+from .hand import FINGER_SHARE, HandSpec, create_hands
 from .outlines import ARM, HEAD, LEG, NECK, Mark
 from .shaping import profile, round_mirrored, round_sections, stations
 
@@ -64,16 +66,27 @@ class HeadSpec:
 
 @dataclass(frozen=True)
 class ArmSpec:
-    """Sizes of an arm in metres (createArm): segment lengths and the shoulder's thickness."""
+    """Sizes of an arm in metres (createArm): segment lengths and the shoulder's thickness.
+
+    ``hand`` runs from the wrist to the tip of the middle finger; the arm's last
+    segment is the palm, and ``fingers`` of ``hand`` is the middle finger
+    (`hand.create_hands` grows the fingers on the palm).
+    """
 
     upper: float
     fore: float
     hand: float
     thickness: float
+    fingers: float = FINGER_SHARE
+
+    @property
+    def palm(self) -> float:
+        """Length of the palm, wrist to knuckles."""
+        return self.hand * (1.0 - self.fingers)
 
     @property
     def lengths(self) -> tuple[float, float, float]:
-        return (self.upper, self.fore, self.hand)
+        return (self.upper, self.fore, self.palm)
 
     def ring_lengths(self, step: float | None) -> list[np.ndarray]:
         """The upper arm's, forearm's and hand's rings (`ring_lengths`)."""
@@ -293,6 +306,7 @@ def create_head(
     """
     neck = grow_head(model, footprint, head, step=step, name=name, neck=neck_name)
     head_curves(model, neck, head)
+    create_face(model, model.selection(name), FaceSpec(head.head_height))
     return model.selection(name)
 
 
@@ -368,6 +382,8 @@ def create_arm(
         model, footprint, arm, out, step=step, prefix=f"{side}_" if prefix is None else prefix
     )
     arm_curves(model, limb, arm, out)
+    p = f"{side}_" if prefix is None else prefix
+    create_hands(model, {side: model.selection(p + "hand")}, HandSpec.of(arm), prefixes={side: p})
     return limb
 
 
@@ -389,6 +405,7 @@ def create_arms(
     both = limbs["left"] | limbs["right"]
     arm_curves(model, both, arm, 1.0, mirrored=True)
     both.release()
+    create_hands(model, {side: model.selection(f"{side}_hand") for side in SIDES}, HandSpec.of(arm))
     return limbs
 
 

@@ -51,9 +51,13 @@ def human_hierarchy(num_toes: int) -> dict:
         toes = {f"{side}_toe_{i}": {} for i in range(1, num_toes + 1)}
         return {f"{side}_shin": {f"{side}_foot": toes}}
 
-    arms = {f"{s}_arm": {f"{s}_forearm": {f"{s}_hand": {}}} for s in SIDES}
+    def hand(side: str) -> dict:
+        return {f"{side}_finger_{i}": {} for i in range(1, 6)}
+
+    arms = {f"{s}_arm": {f"{s}_forearm": {f"{s}_hand": hand(s)}} for s in SIDES}
     legs = {f"{s}_leg": leg(s) for s in SIDES}
-    return {"torso": {"neck": {"head": {}}, **arms, **legs}}
+    face = {"face": {"nose": {}, "chin": {}}, "left_ear": {}, "right_ear": {}}
+    return {"torso": {"neck": {"head": face}, **arms, **legs}}
 
 
 # ---- the human -------------------------------------------------------------------------

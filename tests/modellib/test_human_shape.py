@@ -122,7 +122,7 @@ def landmarks(p: HumanParams) -> dict[str, Limb]:
     wrist = elbow + p.forearm * h
     chin = p.height - h
     neck_base = chin - p.neck_length * h
-    face = ("nose", "left_ear", "right_ear", "ears")
+    face = ("nose", "chin", "left_ear", "right_ear", "ears")
     return {
         "thigh": Limb("left_leg", 1, crotch, knee),
         "shin": Limb("left_leg", 1, knee, ankle),
@@ -233,11 +233,12 @@ def test_the_finest_surface_lies_near_the_coarsest():
     """The same shape, finer (Experiment 5): 48 cells within 0.5 % of the body's diagonal
     of 6 cells, both ways, on the control surfaces (smooth_levels 0; √2 smoothing, an
     approximating scheme, draws coarse rings in further than fine ones). The feet and
-    hands are left out of the samples (their toes and fingers refine by their own rules),
+    hands, the face and the ears are left out of the samples (their toes, fingers, nose,
+    chin and ears refine by their own rules),
     not of the surfaces sampled against."""
     coarse, fine = human(smooth_levels=0), human(torso_cells=48, smooth_levels=0)
     diagonal = np.linalg.norm(np.ptp(coarse.vertices, axis=0))
-    keep = ("foot", "toe", "hand", "finger")
+    keep = ("foot", "toe", "hand", "finger", "face", "ear")
     far = [_distance_from(a, b, keep, spacing=0.004) for a, b in ((fine, coarse), (coarse, fine))]
     assert max(far) <= LOD_TOLERANCE * diagonal, (far, diagonal)
 
