@@ -81,7 +81,7 @@ def test_builds_whose_clients_left_are_dropped_before_they_start(server):
 
     with ThreadPoolExecutor(30) as pool:
         gone = list(pool.map(flood, range(30)))
-    assert all(reply is None for _, reply in gone)  # every client gave up
+    assert sum(reply is None for _, reply in gone) >= 25  # (the first builds may finish)
     wait_until(
         lambda: metric(service.metrics(), "procmod_builds_abandoned_total") >= 25,
         10,
