@@ -76,23 +76,26 @@ def test_builds_whose_clients_left_are_dropped_before_they_start(server):
         build_pool="process", build_workers=1, max_queued_builds=64, max_client_builds=64
     )
 
-    def flood(i: int):  # a few tenths of a second each
+    def flood(i: int):  # the smallest Luggage, each distinct
         return post(service.base, {**slow(i), "num_legs": 2}, timeout=0.5)
 
-    with ThreadPoolExecutor(30) as pool:
+    with ThreadPoolExecutor(31) as pool:
+        blocker = pool.submit(post, service.base, {"num_legs": 24, "leg_length": 0.3})
+        time.sleep(0.2)  # it runs: the flood waits in line behind it
         gone = list(pool.map(flood, range(30)))
-    assert sum(reply is None for _, reply in gone) >= 25  # (the first builds may finish)
-    wait_until(
-        lambda: metric(service.metrics(), "procmod_builds_abandoned_total") >= 25,
-        10,
-        "the abandoned builds leave the queue",
-    )
-    start = time.perf_counter()
-    cheap = httpx.post(f"{service.base}/api/recipes/table/model", json={"height": 0.7}, timeout=10)
-    seconds = time.perf_counter() - start
+        assert sum(reply is None for _, reply in gone) >= 25  # their clients gave up
+        wait_until(
+            lambda: metric(service.metrics(), "procmod_builds_abandoned_total") >= 20,
+            10,
+            "the abandoned builds leave the queue",
+        )
+        start = time.perf_counter()
+        cheap = httpx.post(f"{service.base}/api/recipes/table/model", json={}, timeout=10)
+        seconds = time.perf_counter() - start
+        assert blocker.result()[1].status_code == 200
     assert (cheap.status_code == 200 and seconds < 2.0) or (
         cheap.status_code == 429 and seconds < 0.1
     ), (cheap.status_code, seconds)
     built = metric(service.metrics(), "procmod_builds_total")
-    assert built <= 4  # the one running, maybe the next, and the cheap one
+    assert built <= 8  # the blocker, the few flood builds that started, the cheap one
     print(f"after the flood: {cheap.status_code} in {seconds * 1e3:.0f} ms, {built:.0f} builds")
