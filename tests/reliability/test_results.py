@@ -76,3 +76,22 @@ def test_a_frozen_model_encodes_to_the_same_bytes(name):
     for fmt in FORMATS:
         direct = export.export(model, fmt, metadata=metadata)
         assert export_model(packed, fmt).body == direct, fmt
+
+
+def test_two_uvicorn_workers_answer_each_others_addresses(server):
+    """``--workers 2`` share the persistent store: 50 of 50 GETs of addresses built by
+    either worker answer 200 on fresh connections (each lands on either worker)."""
+    service = server(build_pool="process", workers=2, build_workers=1)
+    urls = []
+    for i in range(10):
+        with httpx.Client(base_url=service.base, timeout=60) as http:  # a new connection
+            made = http.post("/api/recipes/table/model", json={"height": 0.6 + 0.01 * i})
+            assert made.status_code == 200
+            urls.append((made.headers["content-location"], made.content))
+    answered = 0
+    for i in range(50):
+        url, content = urls[i % len(urls)]
+        with httpx.Client(base_url=service.base, timeout=60) as http:
+            reply = http.get(url)
+        answered += reply.status_code == 200 and reply.content == content
+    assert answered == 50
