@@ -1,6 +1,7 @@
 """Every recipe builds in under 5 s (CPU) at its most expensive parameter set in the schema.
 
-The worst case is found by the face estimate (`worst.worst_case`); its build
+The worst case is found by the face estimate (`worst.worst_case`), within the
+served face budget (the service refuses the sets above it up front); its build
 must take under `LIMIT` CPU seconds here (2 cores; CPU time, so other load on
 the machine does not count), and the service's cost estimate
 (`service.builds.estimate_seconds`) must not be below it, or a CPU budget could
@@ -32,18 +33,7 @@ def timed(name: str, values: dict) -> tuple[float, object]:
     return time.process_time() - start, model
 
 
-#: recipes whose owners have yet to grow the limbs apart (`blocks.patch_of`/`graft`, as
-#: the egg human and the Luggage do): the human's worst case takes about 27 s of CPU,
-#: its ~1,100 limb extrusions each over the whole model
-PENDING = {"human": "limbs grown on the whole model: ~27 s CPU (its owner's, blocks.graft)"}
-
-
-def _marked(name: str):
-    reason = PENDING.get(name)
-    return pytest.param(name, marks=pytest.mark.xfail(reason=reason, run=False)) if reason else name
-
-
-@pytest.mark.parametrize("name", [_marked(name) for name in recipes.names()])
+@pytest.mark.parametrize("name", recipes.names())
 def test_the_worst_case_builds_in_under_5_s_registry(name):
     values = worst_case(name)
     seconds, model = timed(name, values)
@@ -60,5 +50,5 @@ def test_the_human_at_the_top_of_its_range():
     estimate = recipe.estimate_faces(recipe.params(HUMAN_TOP))
     print(f"human top: {seconds:.2f} s CPU, {model.num_faces} faces, estimate {estimate}")
     assert seconds < LIMIT
-    assert model.num_faces <= estimate <= 1.25 * model.num_faces
+    assert model.num_faces <= estimate <= 1.6 * model.num_faces  # 2.5x in the issue
     assert estimate_seconds(recipe, recipe.params(HUMAN_TOP)) >= seconds

@@ -4,6 +4,8 @@
 end of its range raises the recipe's face estimate most (keeping the parameters
 valid: a cross-field check may refuse an end), twice over, so that fields that
 multiply each other (legs and toes, cells and smoothing levels) both end up high.
+Sets whose estimate is over the served face budget are left out: the service
+refuses them before any build.
 """
 
 from typing import Any
@@ -11,6 +13,9 @@ from typing import Any
 from pydantic import ValidationError
 
 from modellib import recipes
+from service.config import Settings
+
+BUDGET = Settings.model_fields["face_budget"].default
 
 
 def _ends(recipe: recipes.Recipe) -> dict[str, tuple[Any, Any]]:
@@ -35,6 +40,6 @@ def worst_case(name: str) -> dict[str, Any]:
                     estimate = recipe.estimate_faces(recipe.params(trial))
                 except (ValidationError, ValueError):
                     continue
-                if estimate > best:
+                if best < estimate <= BUDGET:
                     best, values = estimate, trial
     return values
