@@ -48,7 +48,7 @@ THUMB_ANGLE = 30.0  # degrees from straight forward (+z) towards ``out``
 # (fraction of the palm's length at its far end, cone), the first pair that holds a face
 END_CONES = ((0.5, 0.7), (0.5, 0.4), (1.0, 0.4), (1.0, 0.1))
 KNUCKLE_FACES = 64  # the knuckles' first refinement aims at this many faces (8 × 8 cells)
-KNUCKLE_GAP = 0.08  # of a finger's slab, off each side: the gap between two fingers
+KNUCKLE_GAP = 0.09  # of a finger's slab, off each side: the gap between two fingers
 KNUCKLE_BAND = (0.05, 0.95)  # the fingers' slab across the palm's thickness (y)
 # the thumb grows from the palm's wrist end: the faces in this fraction of its length whose
 # normals lie within this cone of the thumb's direction (the first pair that holds any;
