@@ -35,6 +35,7 @@ from ..curves import BSpline
 from ..errors import ParameterError, ThresholdNotReachedError
 from ..model import Model
 from ..selection import Selection
+from .hand import largest_piece
 from .shaping import AXIS, DEGREE, shape_side
 
 # the patches face forward within 45°, or wider cones where a deep or narrow head's
@@ -95,14 +96,29 @@ def front_patch(
     head: Selection, bands: tuple[tuple[float, float], ...]
 ) -> tuple[Selection, tuple[float, float]]:
     """The faces of ``head`` facing forward in the first of ``bands`` (y ratios) and of
-    `FRONT_CONES` that hold any, and that band. Raises `ParameterError` when none does."""
+    `FRONT_CONES` that holds a face across the head's middle (x = its centre, where the
+    nose and chin grow), and that band. Raises `ParameterError` when none does."""
+    lo, hi = head.bounding_box()
     for band in bands:
         for min_cos in FRONT_CONES:
             sel = head.select(y=band, facing=((0.0, 0.0, 1.0), min_cos))
-            if sel.num_faces:
+            if sel.num_faces and _spans_middle(sel, lo, hi):
                 return sel, band
             sel.release()
     raise ParameterError("head", f"the head has no face facing forward in the bands {bands}")
+
+
+def _spans_middle(sel: Selection, lo: np.ndarray, hi: np.ndarray) -> bool:
+    """Whether some face of ``sel`` overlaps the middle tenth of the head's width (about
+    x = the centre of ``lo``, ``hi``) across."""
+    model = sel.model
+    centre, reach = 0.5 * (lo[0] + hi[0]), 0.05 * (hi[0] - lo[0])
+    x = model.vertices[model.corners, 0]
+    starts = model.offsets[:-1]
+    overlaps = (np.minimum.reduceat(x, starts) <= centre + reach) & (
+        np.maximum.reduceat(x, starts) >= centre - reach
+    )
+    return bool(np.any(overlaps & sel.face_mask()))
 
 
 def _first_holding(patch: Selection, slabs: tuple, band: tuple[float, float]) -> Selection:
@@ -145,7 +161,8 @@ def feature_patches(
     both.release()
     for patch, _ in patches.values():
         patch.release()
-    return face & found["nose"], face & found["chin"]
+    # one edge-connected piece each, so no two of its faces meet only at a vertex
+    return tuple(face.where(largest_piece(model, found[name])) for name in ("nose", "chin"))
 
 
 def narrow(model: Model, nose: Selection, chin: Selection) -> None:

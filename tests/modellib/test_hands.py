@@ -1,0 +1,286 @@
+"""Hands with five fingers (issue 14 item 4; `modellib.recipes.hand`).
+
+Measured on the model's own parts: the part tree, each finger's rings (the slabs
+its vertices form along the finger), their taper, the thumb's root and direction,
+the loops a section across the fingers cuts, separate footprints, and the whole
+figure as a solid.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+from solids import check_parts, check_solid
+
+from modellib import Model, grouping, recipes
+from modellib.errors import ThresholdNotReachedError
+from modellib.recipes import hand
+from modellib.recipes.hand import FINGER_RINGS, FINGER_SHARE, HandSpec, create_hands
+from modellib.selection import Selection
+
+SIDES = {"left": 1.0, "right": -1.0}
+HAND_PARTS = ("hand", "finger")
+
+
+@pytest.fixture(scope="module")
+def coarse() -> Model:
+    """The default human before its √2 smoothing: the extrusion rings as built."""
+    return recipes.build("human", smooth_levels=0)
+
+
+@pytest.fixture(scope="module")
+def default() -> Model:
+    return recipes.build("human")
+
+
+def finger_length() -> float:
+    p = recipes.get("human").params()
+    return p.hand * p.height / p.heads_tall * FINGER_SHARE
+
+
+def vertices_of(model: Model, name: str) -> np.ndarray:
+    return model.vertices[model.selection(name).vertex_indices()]
+
+
+def slabs(along: np.ndarray, gap: float) -> list[np.ndarray]:
+    """Indices of ``along`` (n,) split where sorted neighbours lie more than ``gap`` apart."""
+    order = np.argsort(along)
+    cuts = np.flatnonzero(np.diff(along[order]) > gap) + 1
+    return np.split(order, cuts)
+
+
+def root_ring(model: Model, name: str) -> np.ndarray:
+    """(k,) vertices where part ``name`` meets the rest of the model."""
+    inside = model.selection(name).face_mask()
+    sizes = model.face_sizes
+    here = np.zeros(model.num_vertices, dtype=bool)
+    here[model.corners[np.repeat(inside, sizes)]] = True
+    there = np.zeros(model.num_vertices, dtype=bool)
+    there[model.corners[np.repeat(~inside, sizes)]] = True
+    return np.flatnonzero(here & there)
+
+
+def section_loops(model: Model, axis: int, value: float, faces: np.ndarray | None = None) -> int:
+    """Closed loops the plane ``x[axis] = value`` cuts from the surface (of ``faces`` (F,)
+    bool when given): the triangles crossing the plane, joined across the edges it cuts."""
+    tri, tri_face = model.triangles()
+    if faces is not None:
+        tri = tri[faces[tri_face]]
+    side = model.vertices[:, axis] > value
+    s = side[tri]
+    crossing = s.any(axis=1) & ~s.all(axis=1)
+    tri = tri[crossing]
+    a = tri.ravel()
+    b = np.roll(tri, -1, axis=1).ravel()
+    cut = side[a] != side[b]
+    key = np.minimum(a, b)[cut] * model.num_vertices + np.maximum(a, b)[cut]
+    owner = np.repeat(np.arange(len(tri)), 3)[cut]
+    order = np.argsort(key, kind="stable")
+    key, owner = key[order], owner[order]
+    same = key[1:] == key[:-1]
+    labels = grouping.connected_labels(len(tri), owner[:-1][same], owner[1:][same])
+    return len(np.unique(labels)) if len(tri) else 0
+
+
+def boundary_cycles(model: Model, name: str) -> tuple[int, int]:
+    """(largest vertex degree, cycles) of the edges between part ``name`` and the rest."""
+    inside = model.selection(name).face_mask()
+    topo = model.topology
+    a, b = topo.twin_pairs
+    fa, fb = topo.face_of_corner[a], topo.face_of_corner[b]
+    border = inside[fa] != inside[fb]
+    edges = topo.edges[topo.edge_of_corner[a[border]]]
+    degree = np.bincount(edges.ravel(), minlength=model.num_vertices)
+    used = np.flatnonzero(degree)
+    index = np.full(model.num_vertices, -1)
+    index[used] = np.arange(len(used))
+    labels = grouping.connected_labels(len(used), index[edges[:, 0]], index[edges[:, 1]])
+    return int(degree.max()), len(np.unique(labels))
+
+
+# ---- the part tree -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("recipe", ["human", "egg_human"])
+def test_each_hand_holds_five_named_fingers(recipe):
+    model = recipes.build(recipe, smooth_levels=0)
+    tree = model.hierarchy()
+    for side in SIDES:
+        arm = next(iter(t for t in tree.values() if f"{side}_arm" in t))[f"{side}_arm"]
+        fingers = arm[f"{side}_forearm"][f"{side}_hand"]
+        assert set(fingers) == {f"{side}_finger_{i}" for i in range(1, 6)}
+    check_parts(model)
+
+
+# ---- rings and taper -----------------------------------------------------------------------
+
+
+def finger_rings(model: Model, side: str, i: int) -> list[np.ndarray]:
+    """The vertex slabs of finger ``i``, the root ring first.
+
+    Fingers 2 to 5 along the arm (their rings lie about a third of the finger apart).
+    The thumb's ring k is its root ring moved k extrusion steps (the thumb's taper moves
+    y only): its vertices whose x and z lie k steps from a root vertex's.
+    """
+    name = f"{side}_finger_{i}"
+    v = vertices_of(model, name)
+    if i > 1:
+        along = SIDES[side] * v[:, 0]
+        return [v[s] for s in slabs(along, 0.25 * finger_length() * 0.75 / FINGER_RINGS)]
+    root = cKDTree(model.vertices[root_ring(model, name)][:, [0, 2]])
+    step = hand.thumb_direction(SIDES[side]) * hand.THUMB_LENGTH * finger_length() / FINGER_RINGS
+    rings = []
+    for k in range(FINGER_RINGS + 2):
+        distance, _ = root.query((v - k * step)[:, [0, 2]])
+        if np.any(distance < 1e-9):
+            rings.append(v[distance < 1e-9])
+    return rings
+
+
+@pytest.mark.parametrize("side", SIDES)
+@pytest.mark.parametrize("i", range(1, 6))
+def test_every_finger_grows_in_three_rings_that_taper(coarse, side, i):
+    rings = finger_rings(coarse, side, i)
+    assert len(rings) >= FINGER_RINGS + 1, "a root ring and three extruded rings"
+    across = 1 if i == 1 else 2  # the thumb thins in y; the fingers narrow in z
+    widths = np.array([np.ptp(r[:, across]) for r in rings[1:]])
+    thick = np.array([np.ptp(r[:, 1]) for r in rings[1:]])
+    assert np.all(np.diff(widths) <= 1e-9), widths
+    assert widths[-1] <= 0.85 * widths[0], widths
+    assert np.all(np.diff(thick) <= 1e-9), thick
+
+
+def test_fingers_are_longest_in_the_middle(coarse):
+    root = coarse.selection("left_finger_3").bounding_box()[0][0]
+    tips = [coarse.selection(f"left_finger_{i}").bounding_box()[1][0] - root for i in (2, 3, 4, 5)]
+    assert np.argmax(tips) == 1 and tips[3] == min(tips), tips
+    assert tips[1] == pytest.approx(finger_length(), rel=0.05)
+
+
+# ---- the thumb -----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("model_name", ["coarse", "default"])
+@pytest.mark.parametrize("side", SIDES)
+def test_the_thumb_leaves_the_palm_near_the_wrist_forward_and_out(request, model_name, side):
+    model = request.getfixturevalue(model_name)
+    out = SIDES[side]
+    v = model.vertices
+    wrist = out * v[root_ring(model, f"{side}_hand"), 0].mean()
+    knuckles = out * v[root_ring(model, f"{side}_finger_3"), 0].mean()
+    root = v[root_ring(model, f"{side}_finger_1")].mean(axis=0)
+    assert (out * root[0] - wrist) / (knuckles - wrist) <= 0.5, "the thumb leaves near the wrist"
+    thumb = vertices_of(model, f"{side}_finger_1")
+    tip = thumb[np.argmax(thumb @ hand.thumb_direction(out))]
+    axis = tip - root
+    assert axis[2] > 0.02, "forward"
+    assert out * axis[0] > 0.01, "out"
+    angle = np.degrees(np.arctan2(out * axis[0], axis[2]))
+    assert 10 <= angle <= 60, angle
+
+
+# ---- separate fingers ----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("model_name", ["coarse", "default"])
+def test_a_section_across_the_fingers_cuts_four_loops(request, model_name):
+    model = request.getfixturevalue(model_name)
+    length = finger_length() * min(hand.FINGER_LENGTHS)
+    for side, out in SIDES.items():
+        root = out * model.vertices[root_ring(model, f"{side}_finger_3"), 0].mean()
+        for t in (0.35, 0.6):
+            assert section_loops(model, 0, out * (root + t * length)) >= 4, (side, t)
+
+
+def test_the_section_counts_one_loop_for_a_paddle():
+    box = Model.box((0.1, 0.02, 0.09), cells=(3, 1, 4))
+    assert section_loops(box, 0, 0.0) == 1
+    assert section_loops(box, 0, 0.2) == 0
+
+
+@pytest.mark.parametrize("cells", [2, 6, 24])
+def test_finger_footprints_are_apart_and_edge_connected(cells):
+    model = recipes.build("human", torso_cells=cells, smooth_levels=0)
+    for side in SIDES:
+        ids = [model.selection(f"{side}_finger_{i}").vertex_indices() for i in range(1, 6)]
+        for i in range(5):
+            for j in range(i + 1, 5):
+                assert not np.intersect1d(ids[i], ids[j]).size, (side, i + 1, j + 1)
+            degree, cycles = boundary_cycles(model, f"{side}_finger_{i + 1}")
+            assert (degree, cycles) == (2, 1), "one root loop, no faces meeting at a vertex"
+
+
+def test_the_hands_are_mirror_images(coarse):
+    left, right = vertices_of(coarse, "left_hand"), vertices_of(coarse, "right_hand")
+    distance, _ = cKDTree(right).query(left * (-1.0, 1.0, 1.0))
+    assert distance.max() < 1e-9
+
+
+# ---- the whole figure ----------------------------------------------------------------------
+
+
+def _hand_faces(model: Model) -> np.ndarray:
+    mask = np.zeros(model.num_faces, dtype=bool)
+    for name, sel in model.selections.items():
+        if any(part in name for part in HAND_PARTS):
+            mask |= sel.face_mask()
+    return mask
+
+
+@pytest.mark.parametrize(
+    "recipe, values",
+    [("human", {}), ("human", {"smooth_levels": 0}), ("human", {"torso_cells": 2}),
+     ("human", {"torso_cells": 24, "smooth_levels": 1}), ("egg_human", {})],
+)  # fmt: skip
+def test_the_hands_are_a_valid_part_of_one_solid(recipe, values):
+    model = recipes.build(recipe, **values)
+    check_solid(model)
+    assert model.num_components() == 1
+    mask = _hand_faces(model)
+    pairs = model.self_intersections()
+    assert not mask[pairs].any(), "a hand's faces intersect"
+    groups = model.coincident_vertices()
+    hand_vertices = np.unique(model.corners[np.repeat(mask, model.face_sizes)])
+    assert not np.isin(groups.vertices, hand_vertices).any(), "coincident vertices in a hand"
+
+
+@pytest.mark.xfail(reason="the feet's toes intersect (foot.py, its owner's)", strict=False)
+def test_the_default_human_has_no_self_intersection(default):
+    assert len(default.self_intersections()) == 0
+    assert len(default.coincident_vertices().vertices) == 0
+
+
+def test_the_default_hands_stay_lean(default):
+    for side in SIDES:
+        assert default.selection(f"{side}_hand").num_faces < 1000
+    assert default.num_faces < 15_000
+
+
+# ---- create_hands alone --------------------------------------------------------------------
+
+
+def palm_model() -> tuple[Model, Selection]:
+    model = Model.box((0.1, 0.025, 0.09), cells=(3, 1, 1), center=(0.05, 0.0, 0.0))
+    return model, model.select(name="left_hand")
+
+
+def test_create_hands_grows_five_fingers_on_a_box_palm():
+    model, palm = palm_model()
+    create_hands(model, {"left": palm}, HandSpec(0.07))
+    check_parts(model)
+    assert model.is_closed() and model.is_manifold() and model.is_consistently_oriented()
+    assert model.hierarchy() == {"left_hand": {f"left_finger_{i}": {} for i in range(1, 6)}}
+    assert section_loops(model, 0, 0.1 + 0.03) >= 4
+    assert len(model.self_intersections()) == 0
+
+
+def test_create_hands_raises_when_the_knuckles_cannot_be_refined_enough():
+    model, palm = palm_model()
+    with pytest.raises(ThresholdNotReachedError, match="finger slab"):
+        create_hands(model, {"left": palm}, HandSpec(0.07), max_refinements=2)
+
+
+def test_hand_spec_rejects_a_fingerless_hand():
+    with pytest.raises(ValueError, match="positive"):
+        HandSpec(0.0)
