@@ -35,7 +35,7 @@ from ..curves import BSpline
 from ..errors import ParameterError, ThresholdNotReachedError
 from ..model import Model
 from ..selection import Selection
-from .hand import largest_piece
+from .hand import largest_pieces
 from .shaping import AXIS, DEGREE, shape_side
 
 # the patches face forward within 45°, or wider cones where a deep or narrow head's
@@ -162,7 +162,8 @@ def feature_patches(
     for patch, _ in patches.values():
         patch.release()
     # one edge-connected piece each, so no two of its faces meet only at a vertex
-    return tuple(face.where(largest_piece(model, found[name])) for name in ("nose", "chin"))
+    pieces = largest_pieces(model, [found["nose"], found["chin"]])
+    return face.where(pieces[0]), face.where(pieces[1])
 
 
 def narrow(model: Model, nose: Selection, chin: Selection) -> None:

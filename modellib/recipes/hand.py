@@ -129,30 +129,38 @@ def slab_counts(model: Model, region: Selection) -> np.ndarray:
     return inside.sum(axis=1)
 
 
-def largest_piece(model: Model, sel: Selection) -> np.ndarray:
-    """(F,) bool: the largest edge-connected piece of ``sel``'s faces, so that a footprint
-    never holds two faces that touch only at a vertex. Of equal pieces, the one whose
-    centre is nearest the selection's centre in y, then z, then lowest (y and z do not
-    change between mirror images in x, so both hands choose alike)."""
-    mask = sel.face_mask()
-    faces = np.flatnonzero(mask)
-    piece = np.zeros_like(mask)
-    if len(faces) == 0:
-        return piece
+def largest_pieces(model: Model, sels: Sequence[Selection]) -> list[np.ndarray]:
+    """(F,) bool for each of ``sels``: the largest edge-connected piece of its faces, so
+    that a footprint never holds two faces that touch only at a vertex (the pieces of
+    all of them found at once). Of equal pieces, the one whose centre is nearest its
+    selection's centre in y, then z, then lowest (y and z do not change between mirror
+    images in x, so both hands choose alike)."""
+    owner = np.full(model.num_faces, -1, dtype=np.int64)
+    for k, sel in enumerate(sels):
+        owner[sel.face_mask()] = k
+    faces = np.flatnonzero(owner >= 0)
     topo = model.topology
     a, b = (topo.face_of_corner[c] for c in topo.twin_pairs)
-    inside = mask[a] & mask[b]
-    index = np.full(len(mask), -1, dtype=np.int64)
+    inside = (owner[a] >= 0) & (owner[a] == owner[b])
+    index = np.full(model.num_faces, -1, dtype=np.int64)
     index[faces] = np.arange(len(faces))
     labels = grouping.connected_labels(len(faces), index[a[inside]], index[b[inside]])
-    sizes = np.bincount(labels)
-    centres = grouping.segment_sum(model.vertices[model.corners], model.offsets)[faces]
-    centres /= model.face_sizes[faces][:, None]
-    off = centres - centres.mean(axis=0)
-    y, z = (np.round(np.bincount(labels, off[:, k]) / sizes, 9) for k in (1, 2))
-    best = np.lexsort((z, y, np.abs(z), np.abs(y), -sizes))[0]
-    piece[faces[labels == best]] = True
-    return piece
+    corner_index, offsets = grouping.select_segments(model.offsets, owner >= 0)
+    centres = grouping.segment_sum(model.vertices[model.corners[corner_index]], offsets)
+    centres /= np.diff(offsets)[:, None]
+    pieces = []
+    for k in range(len(sels)):
+        mine = owner[faces] == k
+        piece = np.zeros(model.num_faces, dtype=bool)
+        if mine.any():
+            ids, local = np.unique(labels[mine], return_inverse=True)
+            sizes = np.bincount(local)
+            off = centres[mine] - centres[mine].mean(axis=0)
+            y, z = (np.round(np.bincount(local, off[:, j]) / sizes, 9) for j in (1, 2))
+            best = ids[np.lexsort((z, y, np.abs(z), np.abs(y), -sizes))[0]]
+            piece[faces[mine & (labels == best)]] = True
+        pieces.append(piece)
+    return pieces
 
 
 def refine_knuckles(model: Model, ends: Sequence[Selection], most: int) -> None:
@@ -218,13 +226,15 @@ def _union(selections: Sequence[Selection]) -> Selection:
     return union
 
 
-def finger_footprint(model: Model, end: Selection, slab: np.ndarray, name: str) -> Selection:
-    """The finger ``name``: the largest edge-connected piece of the knuckles' faces in
-    ``slab`` (z ratios) and `KNUCKLE_BAND` (y ratios)."""
-    sel = end.select(z=(float(slab[0]), float(slab[1])), y=KNUCKLE_BAND)
-    named = end.where(largest_piece(model, sel), name)
-    sel.release()
-    return named
+def finger_footprints(model: Model, end: Selection, names: Sequence[str]) -> list[Selection]:
+    """The fingers ``names`` (2 to 5): of the knuckles' faces in each finger's slab
+    (`finger_slabs`, z ratios) and `KNUCKLE_BAND` (y ratios), the largest edge-connected
+    piece."""
+    sels = [end.select(z=(float(lo), float(hi)), y=KNUCKLE_BAND) for lo, hi in finger_slabs()]
+    pieces = largest_pieces(model, sels)
+    for sel in sels:
+        sel.release()
+    return [end.where(piece, name) for piece, name in zip(pieces, names, strict=True)]
 
 
 def palm_end(palm: Selection, out: float) -> Selection:
@@ -259,7 +269,7 @@ def thumb_footprint(palm: Selection, out: float, name: str, knuckles: Selection)
         wrist = (0.0, reach) if out > 0 else (1.0 - reach, 1.0)
         sel = palm.select(x=wrist, facing=facing) - knuckles  # type: ignore[arg-type]
         if sel.num_faces:
-            named = palm.where(largest_piece(palm.model, sel), name)
+            named = palm.where(largest_pieces(palm.model, [sel])[0], name)
             sel.release()
             return named
         sel.release()
@@ -322,10 +332,7 @@ def create_hands(
     for side, end in ends.items():
         out = outs[side]
         roots[side] = end.bounding_box()[1 if out > 0 else 0][0]
-        fingers[side] = [
-            finger_footprint(model, end, slab, f"{names[side]}{i}")
-            for i, slab in enumerate(finger_slabs(), start=2)
-        ]
+        fingers[side] = finger_footprints(model, end, [f"{names[side]}{i}" for i in range(2, 6)])
         caps = _union(fingers[side])
         for _ in range(FINGER_RINGS):
             caps = model.extrude(caps, (out * spec.finger / FINGER_RINGS, 0.0, 0.0))
