@@ -134,6 +134,9 @@ def foot_model(
     facing = (FORWARD, TOE_FACING)
     slabs = toe_slabs(num_toes, medial)
     toe_end = foot.select(z=TOE_END, facing=facing)  # labels follow its refinement
+    if not toe_end.num_faces:  # a foot whose front is tilted (a wide, short egg's legs)
+        facing = None
+        toe_end = foot.select(z=TOE_END)
     for level in range(max_refinements + 1):
         region = foot.select(y=TOE_HEIGHT, z=TOE_END, facing=facing)
         # the toes are disjoint parts of the region: fewer faces than n t leave one short
