@@ -60,15 +60,18 @@ CHIN_WIDTH = 0.75  # ... and the chin's
 EAR_BOXES = (((0.36, 0.7), (0.05, 0.5)), ((0.3, 0.76), (0.0, 0.55)), ((0.24, 0.8), (0.0, 1.0)))
 EAR_DEPTH = 0.04  # of the head's height
 MAX_REFINEMENTS = 3  # a front of one column needs 2
+FACE_BOUND = 3  # `face_faces_bound`'s calibrated factor
 
 
 def face_faces_bound(ring: int) -> int:
     """Upper estimate of the faces `create_face` adds to a head whose rings add ``ring``
-    faces: two patches of at most a ring's front each, refined `MAX_REFINEMENTS` times
-    (each level at most doubles them), the nose (two rings) and chin (one) around at
-    most twice the refined patches' faces, and two ears of one ring around a ring."""
-    patches = ring * 2**MAX_REFINEMENTS
-    return patches + 3 * (2 * patches + 16) + 2 * ring
+    faces: `FACE_BOUND` × (a ring and 16).
+
+    The patches' refinement depends on the mesh, so the factor is calibrated: over 300
+    drawn human parameter sets the most a face added was 1.56 times the sum (a margin of
+    1.9); the slider-end and drawn-set tests check that the estimate bounds the model.
+    """
+    return FACE_BOUND * (ring + 16)
 
 
 @dataclass(frozen=True)

@@ -62,6 +62,7 @@ TIP_WIDTH = 0.78  # a fingertip's width as a fraction of the finger's root
 TIP_THICKNESS = 0.72  # a fingertip's thickness as a fraction of the root
 THUMB_TIP = 0.5  # the thumb's tip thickness as a fraction of its root
 MAX_REFINEMENTS = 10
+HAND_BOUND = 5  # `hand_faces_bound`'s calibrated factor
 SLAB_TOL = 1e-6  # the selection tool's relative tolerance
 
 
@@ -98,12 +99,15 @@ def knuckle_levels(faces: int) -> int:
 
 def hand_faces_bound(end: int, ring: int) -> int:
     """Upper estimate of the faces `create_hands` adds to one palm whose far end has
-    ``end`` faces and whose rings add ``ring`` faces: the end refined to at most four
-    times `KNUCKLE_FACES` (or kept; two levels past the first step's aim), four fingers
-    of `FINGER_RINGS` rings around at most twice its faces, and a thumb around at most
-    four rings' front faces."""
-    refined = max(end, 4 * KNUCKLE_FACES)
-    return refined + FINGER_RINGS * (2 * refined + 16 + 4 * ring)
+    ``end`` faces and whose rings add ``ring`` faces: `HAND_BOUND` × (the end, at least
+    twice `KNUCKLE_FACES`, plus two rings).
+
+    The knuckles' refinement and the fingers' outlines depend on the mesh, so the
+    factor is calibrated: over 900 drawn human and egg-human parameter sets the most a
+    hand added was 3.34 times the sum (a margin of 1.5); the slider-end and drawn-set
+    tests of every recipe check that the estimate bounds the model.
+    """
+    return HAND_BOUND * (max(end, 2 * KNUCKLE_FACES) + 2 * ring)
 
 
 def slab_counts(model: Model, region: Selection) -> np.ndarray:
