@@ -490,6 +490,24 @@ def fig8_curve_lod(g: Gallery) -> None:
     g.save("fig8_curve_lod", "Fig. 8 · the torso's curves at 4 levels of detail", panels, 4)
 
 
+def human_views(g: Gallery) -> None:
+    """The default human from the front, the side and three-quarters, then close-ups of
+    its left hand (from above) and left foot (from three-quarters): the camera frames
+    the part's own box."""
+    model = recipes.build("human")
+    size = (320, 520)
+    panels = []
+    for view in ("front", "side", "threeQuarter"):
+        g.scene(size, [{"model": model}], view=view, grid=False)
+        panels.append(g.capture(f"{view} · {faces(model.num_faces)}"))
+    for part, view, elevation in (("left_hand", "front", 80.0), ("left_foot", "threeQuarter", 25.0)):
+        box = model.selection(part).bounding_box()
+        item = {"model": model}
+        g.scene(size, [item], view=view, grid=False, elevation=elevation, frame=box, fill=0.7)
+        panels.append(g.capture(f"{part.replace('_', ' ')} · {view}"))
+    g.save("human_views", "The default human: front, side, ¾, a hand and a foot", panels, 5)
+
+
 #: figure name -> (the recipes it needs, renderer)
 FIGURES: dict[str, tuple[tuple[str, ...], Callable[[Gallery], None]]] = {
     "fig1": (("table", "chair", "luggage"), fig1_arrangement),
@@ -499,6 +517,7 @@ FIGURES: dict[str, tuple[tuple[str, ...], Callable[[Gallery], None]]] = {
     "fig6": (("egg_human",), fig6_egg_human),
     "fig7": (("luggage",), fig7_luggage),
     "fig8": (("human",), fig8_curve_lod),
+    "human": (("human",), human_views),
 }
 
 
