@@ -1,4 +1,4 @@
-"""Every registered recipe, at its defaults and at drawn valid parameters.
+"""Every registered recipe, at its defaults, at each slider's ends and at drawn valid parameters.
 
 Parametrised over the registry, so a recipe is covered the day it is registered.
 """
@@ -87,15 +87,17 @@ def slider_ends(name: str) -> list[dict]:
 @pytest.mark.parametrize(
     ("name", "values"), [(name, values) for name in NAMES for values in slider_ends(name)]
 )
-def test_face_estimate_bounds_the_model_at_the_slider_ends(name, values):
+def test_slider_ends_build_valid_solids_within_the_estimate(name, values):
     recipe = recipes.get(name)
-    if recipe.estimate_faces is None:
-        pytest.skip("no estimate")
     try:
         params = recipe.params(values)
     except ValidationError:
         pytest.skip("the cross-field checks reject these values")
-    assert recipe.build(params).num_faces <= recipe.estimate_faces(params)
+    model = recipe.build(params)
+    check_solid(model)
+    check_parts(model)
+    if recipe.estimate_faces is not None:
+        assert model.num_faces <= recipe.estimate_faces(params)
 
 
 @pytest.mark.parametrize("name", NAMES)
