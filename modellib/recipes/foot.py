@@ -1,42 +1,155 @@
 """The foot and its toes (paper Algorithm 4, FootModel; spec §5.3).
 
-A leg's ankle ring grows a foot forward (`grow_foot`), the foot is shaped to
-its outline (`foot_curves`), and `foot_model` grows the toes from its front,
-refining the toe region until every toe has enough faces to grow from.
+A leg's ankle ring grows a heel backwards and a midfoot and a ball ring forwards
+(`grow_foot`), and the foot is shaped to the side view of its outline, the instep
+and the arch (`foot_curves`). `foot_model` then lays the toe region out as a row of
+cells across the front: the ball ring's end (the second toe) and, on either side,
+one cell per toe and per gap, made by extruding the ball ring's sides outwards. The
+foot is shaped to the top view of its outline, the toe cells are refined until every
+toe holds ``toe_threshold`` faces, and the toes grow from them in rings, shaped to
+round tips. Each toe's footprint is its cell (or the ball's end), so it is
+edge-connected by construction, and a gap cell separates every two toes.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from dataclasses import dataclass
+
 import numpy as np
 
+from .. import grouping
 from ..curves import BSpline
 from ..errors import ParameterError, ThresholdNotReachedError
 from ..model import Model
 from ..selection import Selection
 from .blocks import extrude_segment, steps_for
-from .outlines import FOOT
-from .shaping import AXIS, DEGREE, profile, shape_side
+from .outlines import FOOT, TOES
+from .shaping import AXIS, shape_side
 
-FOOT_RINGS = 2  # fewest rings from the ankle's front to the toe end
-FORWARD = (0.0, 0.0, 1.0)
-# the ankle ring's front: faces within 45° of +z, or within wider cones where a limb
-# grown from a curved footprint leaves its front ring tilted
-FRONT_CONES = (0.7, 0.4, 0.1)
-TOE_END = (0.75, 1.0)  # Algorithm 4: the toes grow from the foot's front 25 % (z) ...
-TOE_HEIGHT = (0.0, 0.4)  # ... and its bottom 40 % (y)
-TOE_FACING = 0.7  # toe faces face +z within 45°
-TOE_GAP = 0.1  # of a toe slab, off each side, so that no two toes share a vertex
+FOOT_RINGS = 2  # fewest rings from the ankle's front to the toe row: the midfoot and the ball
+TOE_RINGS = 2  # rings of every toe: a short one at the root, then the toe
+TOE_ROOT = 0.2  # the root ring's share of the toe length
+TIP_FACES = 4  # faces a toe's tip needs to be rounded: four around a vertex of its own
+HEEL = 0.45  # the heel reaches behind the ankle ring by this share of the foot in front of it
+BALL = 0.6  # the ball ring's share of the foot from the ankle's front to the toe row
+WING_BACK = 0.3  # a side cell's width at the back of the ball, against its toe-row width
+FLAT = 1e-6  # a sole flattened onto the ground keeps this share of its relief
+ARCH_CENTRE = 0.3  # the sole is lifted about this height (of the ankle's) above the ground
+FORWARD = np.array([0.0, 0.0, 1.0])
+CONES = (0.7, 0.4, 0.1)  # faces within 45° of a direction, or wider cones on tilted rings
+TOE_FACING = 0.7  # toe cells face +z within 45°
+END_CONES = (0.9, TOE_FACING, 0.4)  # the ball's end faces +z within 25°, wider when tilted
+DOME = np.linspace(0.0, 1.0, 9)  # heights across a toe where its tip's length is set
 
 
 def toe_faces_bound(num_toes: int, threshold: int, end_faces: int) -> int:
-    """Upper estimate of the faces `foot_model` adds to one foot.
+    """Upper estimate of the faces `grow_foot`'s heel and `foot_model` add to one foot,
+    for ``num_toes`` toes of ``threshold`` faces on a ball end of ``end_faces`` faces.
 
-    ``32 n t + 16 n² + 8 k + 100`` for n toes of threshold t on a toe end of k faces:
-    twice the most measured over n <= 10, t <= 64 and the human's detail range (the
-    refinement stops at the first level where every toe slab is full enough).
+    The heel is one ring of the ankle's back; the toe row adds 4 faces per side cell
+    (at most 2 n - 1 of them); a toe grown from one cell ends with fewer than 2 t
+    faces at its tip (refinement doubles them), the one grown from the ball's k
+    faces with at most 2 t + 3 k + 1, and every toe adds `TOE_RINGS` rings of its
+    outline (4 edges, or 2 k + 2).
     """
-    n, t = num_toes, threshold
-    return 32 * n * t + 16 * n * n + 8 * end_faces + 100
+    n, k, t = num_toes, end_faces, max(threshold, TIP_FACES)
+    heel = 4 * k + 4
+    row = 4 * (2 * n - 1)
+    toes = (n - 1) * (2 * t + TOE_RINGS * 4) + 2 * t + 3 * k + 1 + TOE_RINGS * (2 * k + 2)
+    return heel + row + toes + 16
+
+
+@dataclass(frozen=True)
+class FootFrame:
+    """Where a foot's landmarks lie.
+
+    Attributes
+    ----------
+    ends : (5,) z of the heel's back, the ankle ring's back and front (where the
+        shin's ring meets the foot), the ball ring's back and the toe row
+    sole : height of the sole (the foot's lowest point)
+    height : height of the ankle (the lowest point of the shin's ring) above the sole
+    """
+
+    ends: np.ndarray
+    sole: float
+    height: float
+
+    @classmethod
+    def of(cls, model: Model, foot: Selection, ring: np.ndarray | None = None) -> FootFrame:
+        """The frame of ``foot`` as grown by `grow_foot` (before its toes); ``ring`` (F,)
+        is the ball ring's mask from `_ball_ring`, when known."""
+        lo, hi = foot.bounding_box()
+        joint = model.vertices[_joint(model, foot)]
+        if len(joint):
+            back, front, top = joint[:, 2].min(), joint[:, 2].max(), joint[:, 1].min()
+        else:  # a foot on its own: no ankle
+            back, front, top = lo[2], lo[2], hi[1]
+        ring = np.repeat(_ball_ring(model, foot)[1] if ring is None else ring, model.face_sizes)
+        ball = model.vertices[model.corners[ring], 2].min() if ring.any() else front
+        ends = np.maximum.accumulate([lo[2], back, front, ball, hi[2]])  # a short foot's
+        return cls(ends, float(lo[1]), top - lo[1])  # ankle front reaches past its ball
+
+    def at(self, marks: Sequence[tuple[int, float]]) -> np.ndarray:
+        """(n,) z of the `FOOT` stations ``marks`` (segment, fraction of it)."""
+        e = self.ends
+        return np.array([e[i] + f * (e[i + 1] - e[i]) for i, f in marks])
+
+
+def _joint(model: Model, part: Selection) -> np.ndarray:
+    """Vertex ids of ``part`` that faces outside it share: where it meets its parent."""
+    sizes = model.face_sizes
+    inside = part.face_mask()
+    mine = np.zeros(model.num_vertices, dtype=bool)
+    mine[model.corners[np.repeat(inside, sizes)]] = True
+    other = np.zeros(model.num_vertices, dtype=bool)
+    other[model.corners[np.repeat(~inside, sizes)]] = True
+    return np.flatnonzero(mine & other)
+
+
+def _ball_ring(model: Model, foot: Selection) -> tuple[Selection, np.ndarray]:
+    """The ball's end and the mask (F,) of the faces around it (the ball ring's sides:
+    the faces sharing an edge with it).
+
+    The end is the edge-connected piece of the foot's faces facing forwards (in the
+    narrowest of `END_CONES` that holds any) that reaches the foot's front: a short
+    foot's steep instep may face forwards too, behind the ball ring.
+    """
+    topo = model.topology
+    front = np.argmax(np.where(vertex_mask(model, foot.face_mask()), model.vertices[:, 2], -np.inf))
+    for min_cos in END_CONES:
+        facing = foot.select(z=(0.5, 1.0), facing=(tuple(FORWARD), min_cos)).face_mask()
+        if facing[topo.face_of_corner[model.corners == front]].any():
+            break
+    corner = np.flatnonzero(facing[topo.face_of_corner] & (topo.twin >= 0))
+    a, b = topo.face_of_corner[corner], topo.face_of_corner[topo.twin[corner]]
+    joined = facing[b]
+    piece = grouping.connected_labels(model.num_faces, a[joined], b[joined])
+    tip = topo.face_of_corner[(model.corners == front) & facing[topo.face_of_corner]]
+    inside = facing & np.isin(piece, piece[tip])
+    end = foot.where(inside)
+    twin = topo.twin[np.flatnonzero(inside[topo.face_of_corner])]
+    ring = np.zeros(model.num_faces, dtype=bool)
+    ring[topo.face_of_corner[twin[twin >= 0]]] = True
+    return end, ring & ~inside & foot.face_mask()
+
+
+def vertex_mask(model: Model, faces: np.ndarray) -> np.ndarray:
+    """(V,) the vertices of the faces where ``faces`` (F,) is True."""
+    mask = np.zeros(model.num_vertices, dtype=bool)
+    mask[model.corners[np.repeat(faces, model.face_sizes)]] = True
+    return mask
+
+
+def _facing(part: Selection, direction: Sequence[float], z: tuple[float, float], leg: str):
+    """The faces of ``part`` in the ``z`` slab facing ``direction``, in the narrowest of
+    `CONES` that holds any; `ParameterError` naming ``leg`` when none does."""
+    for min_cos in CONES:
+        faces = part.select(z=z, facing=(tuple(direction), min_cos))
+        if faces.num_faces:
+            return faces
+    raise ParameterError("thickness", f"the ankle of {leg} has no faces facing {direction}")
 
 
 def grow_foot(
@@ -48,47 +161,117 @@ def grow_foot(
     step: float | None,
     leg: str,
 ) -> None:
-    """Extrude the front of the ankle ring ``foot`` forward, so that with toes of
-    ``toe_length`` the foot measures ``foot_length`` from the heel, in one ring per
-    ``step`` (at least `FOOT_RINGS`).
+    """Grow the ankle ring ``foot`` into a foot ``foot_length`` long with toes of
+    ``toe_length``: its back faces extrude backwards into the heel, `HEEL` of the foot
+    in front of the ankle's top ring, and its front faces forwards into the midfoot, in
+    one ring per ``step``, and the ball ring (`BALL` of the way), whose end is the toe
+    row.
 
     Raises `ParameterError` when the ankle is already too deep for that, or has no
-    faces facing forward (``leg`` names the leg in the message).
+    faces facing forwards or backwards (``leg`` names the leg in the message).
     """
-    lo, hi = foot.bounding_box()
-    forward = foot_length - toe_length - (hi[2] - lo[2])
+    front = _facing(foot, FORWARD, (0.25, 1.0), leg)  # a diamond's sides reach past the
+    back = _facing(foot, -FORWARD, (0.0, 0.75), leg)  # middle
+    lo, tip = back.bounding_box()[0][2], front.bounding_box()[1][2]
+    joint = model.vertices[_joint(model, foot), 2]
+    ahead = tip - (joint.max() if len(joint) else lo)  # the ankle's front past its top ring
+    forward = (foot_length - toe_length - (tip - lo) - HEEL * ahead) / (1 + HEEL)
     if forward <= 0:
         raise ParameterError(
             "foot_length",
             f"{foot_length:.4g} m is too short for toes of {toe_length:.4g} m "
-            f"behind an ankle {hi[2] - lo[2]:.4g} m deep",
+            f"behind an ankle {tip - lo:.4g} m deep",
         )
-    for min_cos in FRONT_CONES:
-        front = foot.select(z=(0.5, 1.0), facing=(FORWARD, min_cos))
-        if front.num_faces:
-            break
-    else:
-        raise ParameterError("thickness", f"the ankle of {leg} has no faces facing forward")
-    extrude_segment(model, front, (0, 0, forward), steps_for(forward, step, FOOT_RINGS))
+    model.extrude(back, (0.0, 0.0, -HEEL * (forward + ahead)))
+    ball, midfoot = BALL * forward, (1 - BALL) * forward
+    caps = extrude_segment(model, front, (0, 0, midfoot), steps_for(midfoot, step, FOOT_RINGS - 1))
+    model.extrude(caps, (0.0, 0.0, ball))
+
+
+def _scale(
+    model: Model,
+    part: Selection,
+    axis: int,
+    along: int,
+    stations: np.ndarray,
+    factors: np.ndarray,
+    *,
+    side: float,
+    centre: float,
+) -> None:
+    """Scale ``part``'s vertices on ``side`` (±1) of ``centre`` along ``axis`` by
+    ``factors`` (n,), given at ascending ``stations`` (n,) along ``along`` and linear
+    between them: proportional curve shaping (`shape_side`) onto the polyline through
+    ``centre + factor · (extreme - centre)``, projecting along the third axis."""
+    lo, hi = part.bounding_box()
+    extreme = (hi if side > 0 else lo)[axis]
+    keep = np.concatenate([[True], np.diff(stations) > 0])  # a station per height
+    stations, factors = np.asarray(stations)[keep], np.asarray(factors)[keep]
+    pad = 1e-3 * (hi[along] - lo[along]) + 1e-9  # the ends reach past every vertex
+    h = np.concatenate([[min(stations[0], lo[along]) - pad], stations])
+    h = np.concatenate([h, [max(stations[-1], hi[along]) + pad]])
+    f = np.concatenate([factors[:1], factors, factors[-1:]])
+    points = np.zeros((len(h), 3))
+    points[:, along] = h
+    points[:, axis] = centre + f * (extreme - centre)
+    projection = AXIS[3 - axis - along]
+    curve = BSpline(points, degree=1)
+    shape_side(model, part, curve, projection, AXIS[axis], side=side * AXIS[axis], centre=centre)
 
 
 def foot_curves(model: Model, foot: Selection) -> None:
-    """Shape ``foot`` (heel at min z) to the `FOOT` outline: widths relative to the
-    ankle ring's width (front view) and a top sloping down to the toes (side view)."""
-    lo, hi = foot.bounding_box()
-    width = 0.5 * (hi[0] - lo[0]) * np.asarray(FOOT.sides)
-    height = hi[1] - lo[1]
-    top = height * np.asarray(FOOT.top) - 0.5 * height
-    heel_t = np.asarray(FOOT.stations)
-    profile(model, foot, FORWARD, heel_t, {0: (width, width)})
-    lo, hi = foot.bounding_box()
-    mid = 0.5 * (lo[1] + hi[1])
-    points = np.zeros((len(heel_t), 3))
-    points[:, 2] = lo[2] + heel_t * (hi[2] - lo[2])
-    points[:, 1] = mid + top
-    shape_side(
-        model, foot, BSpline(points, degree=DEGREE), AXIS[0], AXIS[1], side=AXIS[1], centre=mid
-    )
+    """Shape ``foot`` to the side view of the `FOOT` outline.
+
+    A leg grown from a curved footprint (the egg's) ends in a tilted ankle ring, and the
+    heel and the midfoot copy it: first the sole is flattened onto the ground and the
+    ball ring levelled across (`_level`). Then the instep falls from the ankle (whose
+    ring, shared with the shin, stays) to the heel and to the toe row, and the sole
+    rises into the arch between the heel and the ball.
+    """
+    end, ring = _ball_ring(model, foot)
+    _level(model, foot, end, ring)
+    frame = FootFrame.of(model, foot, ring)
+    z = frame.at(FOOT.stations)
+    _scale(model, foot, 1, 2, z, np.asarray(FOOT.top), side=1.0, centre=frame.sole)
+    # the sole onto its lifted line: factors about a line ARCH_CENTRE above the ground
+    lift = 1.0 - np.asarray(FOOT.sole) / ARCH_CENTRE
+    _scale(model, foot, 1, 2, z, lift, side=-1.0, centre=frame.sole + ARCH_CENTRE * frame.height)
+
+
+def _level(model: Model, foot: Selection, end: Selection, ring: np.ndarray) -> None:
+    """Flatten the sole and level the ball ring of a foot as `grow_foot` left it.
+
+    Its vertices are copies, along z, of the ankle ring's top (the shin's ring) or of
+    its bottom, told apart by their (x, y). The bottom's faces are scaled onto the
+    ground (y by `FLAT` about the sole); the ball ring is scaled (y about the sole, by
+    a factor along x) so that the top edge of the ball's end is level with its lowest
+    point.
+    """
+    v = model.vertices
+    joint = _joint(model, foot)
+    if not len(joint):
+        return
+    ids = foot.vertex_indices()
+    _, key = np.unique(np.concatenate([v[joint, :2], v[ids, :2]]), axis=0, return_inverse=True)
+    key = key.ravel()
+    top = np.zeros(model.num_vertices, dtype=bool)
+    top[ids[np.isin(key[len(joint) :], key[: len(joint)])]] = True
+    bottom = np.zeros(model.num_vertices, dtype=bool)
+    bottom[ids] = ~top[ids]
+    sole, height = v[ids, 1].min(), v[joint, 1].min() - v[ids, 1].min()
+    if np.ptp(v[bottom, 1]) > 1e-9 * height:
+        flat = np.diag([1.0, FLAT, 1.0, 1.0])
+        flat[1, 3] = sole * (1 - FLAT)
+        base = _faces_where(model, foot, bottom)
+        model.transform(flat, base)
+        base.release()
+    edge = np.intersect1d(end.vertex_indices(), np.flatnonzero(top))
+    if len(edge) > 1 and np.ptp(v[edge, 1]) > 1e-9 * height:
+        edge = edge[np.argsort(v[edge, 0])]
+        factors = (v[edge, 1].min() - sole) / (v[edge, 1] - sole)
+        ball = foot.where(ring | end.face_mask())
+        _scale(model, ball, 1, 0, v[edge, 0], factors, side=1.0, centre=sole)
+        ball.release()
 
 
 def _count(value: object, name: str) -> None:
@@ -96,13 +279,169 @@ def _count(value: object, name: str) -> None:
         raise ParameterError(name, f"must be an integer >= 1, got {value!r}")
 
 
-def toe_slabs(num_toes: int, medial: float | None) -> np.ndarray:
-    """(n, 2) x ratios of the toes across the toe region, numbered from the ``medial``
-    side (-1: -x, +1: +x, None: from -x), each shrunk by `TOE_GAP` on both sides."""
-    size = 1.0 / num_toes
-    gap = TOE_GAP * size
-    order = range(num_toes) if medial != 1.0 else range(num_toes - 1, -1, -1)
-    return np.array([(i * size + gap, (i + 1) * size - gap) for i in order])
+def toe_cells(num_toes: int, width: float) -> tuple[np.ndarray, int]:
+    """The toe row across a front ``width`` wide, from the big toe outwards.
+
+    Returns the cell widths (m,) in metres, toe ``i`` (from 0) in cell ``2 i`` and
+    gaps between (a toeless pad last when the toes fill fewer than `ToeRow.row`
+    units), and the index of the middle cell, the second toe (the first if alone).
+    """
+    toes = TOES.widths(num_toes)
+    cells = np.zeros(2 * num_toes - 1)
+    cells[::2], cells[1::2] = toes, TOES.gap
+    pad = TOES.row - cells.sum()
+    if pad > TOES.gap:
+        cells = np.append(cells, pad)
+    return cells * width / cells.sum(), min(2, 2 * num_toes - 2)
+
+
+def _union(parent: Selection, parts: Sequence[Selection]) -> Selection:
+    """The faces of ``parts``, as an anonymous child of ``parent``."""
+    return parent.where(np.logical_or.reduce([part.face_mask() for part in parts]))
+
+
+def _faces_where(model: Model, part: Selection, vertex_mask: np.ndarray) -> Selection:
+    """The faces of ``part`` whose vertices all satisfy ``vertex_mask`` (V,)."""
+    inside = np.logical_and.reduceat(vertex_mask[model.corners], model.offsets[:-1])
+    return part.where(inside)
+
+
+def _side_faces(
+    model: Model, foot: Selection, end: Selection, ring: np.ndarray, sign: float
+) -> Selection:
+    """The faces of the ball ``ring`` (F,) that face ``sign`` · x and lie at that side of
+    its ``end`` (not its top or bottom, which a tilted ring turns sideways)."""
+    facing = model.face_normals()[:, 0] * sign >= 0.5
+    lo, hi = end.bounding_box()
+    edge = sign * (model.vertices[:, 0] - 0.5 * (lo[0] + hi[0])) >= 0.4 * (hi[0] - lo[0])
+    at_edge = np.logical_and.reduceat(edge[model.corners], model.offsets[:-1])
+    return foot.where(ring & facing & at_edge)
+
+
+def _widen(model: Model, region: Selection, sign: float, widths: np.ndarray) -> list[Selection]:
+    """Extrude ``region`` along ``sign`` · x once per width: the sides of each step (the
+    front one faces forwards), and last the final caps."""
+    made = []
+    for width in widths:
+        region = model.extrude(region, (sign * width, 0.0, 0.0))
+        made.append(region.sides)
+    return made + [region] if len(widths) else made
+
+
+def toe_row(
+    model: Model,
+    foot: Selection,
+    frame: FootFrame,
+    num_toes: int,
+    medial: float,
+    ball_ring: tuple[Selection, np.ndarray],
+) -> list[Selection]:
+    """Lay the toe row out on the ball's end and shape the foot's top view.
+
+    The ball ring's sides are extruded outwards, one step per cell of `toe_cells`
+    (the big toe on the ``medial`` side, ±1 along x), to lengths that the top-view
+    shaping brings to the cells' widths: each side's cells narrow to `WING_BACK`
+    at the ball's back, then the foot is scaled on either side of the ankle's
+    centre line to the `FOOT` widths, the ball's end to the second toe's width.
+    ``ball_ring`` is the ball's end and ring from `_ball_ring`.
+
+    Returns the toes' footprints, from the big toe: cells, and the ball's end.
+    """
+    end, ring = ball_ring
+    lo, hi = end.bounding_box()
+    centre, width = 0.5 * (lo[0] + hi[0]), hi[0] - lo[0]
+    cells, middle = toe_cells(num_toes, FOOT.sides[-1] * width)
+    scale = cells[middle] / width  # the ball's end becomes the second toe
+    wings = {medial: cells[:middle][::-1] / scale, -medial: cells[middle + 1 :] / scale}
+    sides = {sign: _side_faces(model, foot, end, ring, sign) for sign in wings}
+    made = {sign: _widen(model, sides[sign], sign, widths) for sign, widths in wings.items()}
+    steps = {medial: -1, -medial: 1}
+    cells_at = {middle: end} | {
+        middle + steps[sign] * (j + 1): step
+        for sign in wings
+        for j, step in enumerate(made[sign][: len(wings[sign])])
+    }
+    ball, toe_row_z = frame.ends[3], frame.ends[4]
+    for sign, widths in wings.items():
+        if len(widths):  # each side's cells, narrowed towards the ball's back
+            inner = centre + sign * width / 2
+            wing = _union(foot, made[sign])
+            stations, factors = np.array([ball, toe_row_z]), np.array([WING_BACK * scale, 1.0])
+            _scale(model, wing, 0, 2, stations, factors, side=sign, centre=inner)
+            wing.release()
+    z = frame.at(FOOT.stations)
+    for sign, widths in wings.items():
+        factors = np.array(FOOT.sides, dtype=np.float64)
+        factors[-2] /= 1 + 2 * WING_BACK * scale * widths.sum() / width  # the cells' backs
+        factors[-1] = scale
+        _scale(model, foot, 0, 2, z, factors, side=sign, centre=centre)
+    facing = model.face_normals()[:, 2] >= TOE_FACING  # a side step's front face
+    toes = [cells_at[2 * i] for i in range(num_toes)]
+    toes = [toe if toe is end else foot.where(toe.face_mask() & facing) for toe in toes]
+    row = _union(foot, [end] + [step for i, step in cells_at.items() if i != middle])
+    _flatten_row(model, row.where(facing))
+    row.release()
+    return toes
+
+
+def _flatten_row(model: Model, row: Selection) -> None:
+    """Put the toe ``row`` onto the plane of its frontmost point, so that every toe grows
+    from one z (an ankle ring's front copied forward may lean)."""
+    lo, hi = row.bounding_box()
+    if hi[2] - lo[2] > 1e-9 * (hi[0] - lo[0]):
+        line = BSpline([(lo[0] - 1.0, 0.0, hi[2]), (hi[0] + 1.0, 0.0, hi[2])], degree=1)
+        model.shape_to_curve(row, line, AXIS[1], AXIS[2], vertices="facing", side=AXIS[2])
+    row.release()
+
+
+def refine_toes(
+    model: Model, foot: Selection, toes: list[Selection], threshold: int, max_refinements: int
+) -> None:
+    """Flat-subdivide the toes (√2, smoothness 0: the surface stays) once, so that each
+    tip has a vertex of its own to round, then those holding fewer than
+    max(``threshold``, `TIP_FACES`) faces until none does (Algorithm 4's loop).
+
+    Raises `ThresholdNotReachedError` when some toe still holds fewer than
+    ``threshold`` after ``max_refinements`` levels.
+    """
+    need = max(threshold, TIP_FACES)
+    for level in range(max_refinements + 1):
+        # every toe once, for a vertex inside its tip; then those still short
+        short = [toe for toe in toes if toe.num_faces < need or level == 0]
+        if not short or level == max_refinements:
+            break
+        region = _union(foot, short)
+        model.subdivide(region, smoothness=0.0)
+        region.release()
+    if min(toe.num_faces for toe in toes) < threshold:
+        raise ThresholdNotReachedError(
+            f"toe_threshold: some of the {len(toes)} toes hold fewer than {threshold} "
+            f"faces after {max_refinements} refinements"
+        )
+
+
+def toe_curves(model: Model, foot: Selection, toes: list[Selection], frame: FootFrame) -> None:
+    """Shape the grown toes (from the big toe): tips rounded in both views (each toe's
+    corners `ToeRow.tip` as long as its middle), lengths along an arc (`ToeRow.lengths`,
+    each toe whole) and heights falling outwards (`ToeRow.heights`, with the ball under
+    them)."""
+    n = len(toes)
+    every = _union(foot, toes)
+    root, sole = frame.ends[4], frame.sole
+    lo, hi = every.bounding_box()
+    dome = TOES.tip + (1 - TOES.tip) * np.sin(np.pi * DOME)
+    _scale(model, every, 2, 1, lo[1] + DOME * (hi[1] - lo[1]), dome, side=1.0, centre=root)
+    boxes = np.array([np.array(toe.bounding_box())[:, 0] for toe in toes])  # (n, 2) x spans
+    order = np.argsort(boxes[:, 0])
+    spans = boxes[order].ravel()  # each toe's x span, the ramps between in the gaps
+    lengths = np.repeat(TOES.spread(n, TOES.lengths)[order], 2)
+    _scale(model, every, 2, 0, spans, lengths, side=1.0, centre=root)
+    centres = boxes.mean(axis=1)
+    heights = TOES.spread(n, TOES.heights)
+    forefoot = _faces_where(model, foot, model.vertices[:, 2] >= frame.ends[3] - 1e-9)
+    _scale(model, forefoot, 1, 0, centres[order], heights[order], side=1.0, centre=sole)
+    forefoot.release()
+    every.release()
 
 
 def foot_model(
@@ -118,12 +457,11 @@ def foot_model(
 ) -> list[Selection]:
     """Algorithm 4 (FootModel): toes on the front of ``foot``, refined until each is valid.
 
-    The toe region is the foot's front-facing faces in its bottom `TOE_HEIGHT` and
-    front `TOE_END` of its box; toe ``i`` is the ``i``-th of `toe_slabs` across it.
-    While some toe holds fewer than ``threshold`` faces, the toe region (while it is
-    empty, the foot's whole front end) is flat-subdivided (√2, smoothness 0, so the
-    surface is unchanged) and the toes are selected again. Each toe is then extruded
-    +z by ``toe_length`` and named ``{prefix}toe_{i}``.
+    The toe region is a row of cells across the foot's front (`toe_row`): one per toe,
+    the big toe on the ``medial`` side (-1: -x, +1: +x, None: -x), a gap cell between
+    every two. The toe cells are flat-subdivided until every toe holds ``threshold``
+    faces (`refine_toes`), then extruded +z by ``toe_length`` in `TOE_RINGS` rings,
+    named ``{prefix}toe_{i}`` and shaped (`toe_curves`).
 
     Returns
     -------
@@ -131,32 +469,14 @@ def foot_model(
     """
     _count(num_toes, "num_toes")
     _count(threshold, "toe_threshold")
-    facing = (FORWARD, TOE_FACING)
-    slabs = toe_slabs(num_toes, medial)
-    toe_end = foot.select(z=TOE_END, facing=facing)  # labels follow its refinement
-    if not toe_end.num_faces:  # a foot whose front is tilted (a wide, short egg's legs)
-        facing = None
-        toe_end = foot.select(z=TOE_END)
-    for level in range(max_refinements + 1):
-        region = foot.select(y=TOE_HEIGHT, z=TOE_END, facing=facing)
-        # the toes are disjoint parts of the region: fewer faces than n t leave one short
-        if region.num_faces >= num_toes * threshold:
-            toes = [region.select(x=tuple(slab)) for slab in slabs]
-            if min(toe.num_faces for toe in toes) >= threshold:
-                break
-            for toe in toes:
-                toe.release()
-        if level < max_refinements:
-            model.subdivide(region if region.num_faces else toe_end, smoothness=0.0)
-    else:
-        raise ThresholdNotReachedError(
-            f"toe_threshold: some of the {num_toes} toes hold fewer than {threshold} "
-            f"faces after {max_refinements} refinements"
-        )
-    all_toes = toes[0]
-    for toe in toes[1:]:
-        all_toes = all_toes | toe
-    model.extrude(all_toes, (0.0, 0.0, toe_length))  # the toes share no vertex (the gaps)
-    for i, toe in enumerate(toes, start=1):  # each toe's label now spans its cap and sides
-        toe.select(name=f"{prefix}toe_{i}")
-    return [model.selection(f"{prefix}toe_{i}") for i in range(1, num_toes + 1)]
+    ball_ring = _ball_ring(model, foot)
+    frame = FootFrame.of(model, foot, ball_ring[1])
+    toes = toe_row(model, foot, frame, num_toes, -1.0 if medial is None else medial, ball_ring)
+    refine_toes(model, foot, toes, threshold, max_refinements)
+    every = _union(foot, toes)
+    caps = model.extrude(every, (0.0, 0.0, TOE_ROOT * toe_length))  # no two toes meet
+    model.extrude(caps, (0.0, 0.0, (1 - TOE_ROOT) * toe_length))
+    every.release()
+    named = [toe.select(name=f"{prefix}toe_{i}") for i, toe in enumerate(toes, start=1)]
+    toe_curves(model, foot, named, frame)
+    return named

@@ -62,19 +62,58 @@ class Outline(Stations):
 
 @dataclass(frozen=True)
 class FootOutline(Stations):
-    """The foot from the heel (its axis is +z; the sole stays flat).
+    """The foot from the heel back to the toe row, in the top and side views.
+
+    The foot's length is cut at four landmarks into segments: the heel (behind the
+    ankle ring), the ankle ring, the midfoot and the ball (the last ring, which widens
+    into the toe row). A station is a `Mark` on those segments.
 
     Attributes
     ----------
     names : (n,) landmarks
-    stations : (n,) fractions of the foot's length from the heel
-    sides : (n,) half-width, fraction of half the ankle ring's width
-    top : (n,) height of the upper outline above the sole, fraction of the ankle's height
+    stations : (n,) `Mark` positions: (0 heel, 1 ankle, 2 midfoot, 3 ball; fraction)
+    sides : (n,) half-width on either side of the ankle's centre line, a fraction of
+        half the ankle's front width (1 at the ankle: the leg's own section stays)
+    top : (n,) height of the instep above the sole, a fraction of the ankle's height
+        (1 at the ankle, where the shin's ring stays)
+    sole : (n,) lift of the sole off the ground, a fraction of the ankle's height
+        (the arch: 0 under the heel and the ball)
     """
 
-    stations: tuple[float, ...]
+    stations: tuple[Mark, ...]
     sides: tuple[float, ...]
     top: tuple[float, ...]
+    sole: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class ToeRow:
+    """The toes across the front of a foot, from the big toe (medial) outwards.
+
+    Widths are in units of the second toe's width; the toes narrow linearly from
+    ``second`` to ``little`` after the big toe, with a ``gap`` between neighbours,
+    and a row narrower than ``row`` units is filled by a toeless pad on the lateral
+    side. Lengths and heights are fractions of the toe length and of the row height.
+    """
+
+    big: float
+    second: float
+    little: float
+    gap: float
+    row: float
+    lengths: tuple[float, float, float]  # the big toe, the second, the little toe
+    heights: tuple[float, float, float]  # the big toe, the second, the little toe
+    tip: float  # length of a toe's corners against its middle (the rounded tip)
+
+    def spread(self, n: int, table: tuple[float, float, float]) -> np.ndarray:
+        """(n,) values of a (big, second, little) ``table`` for ``n`` toes from the big
+        toe: the second to the last toe run linearly from ``second`` to ``little``."""
+        big, second, little = table
+        return np.concatenate([[big], np.linspace(second, little, max(n - 1, 1))[: n - 1]])
+
+    def widths(self, n: int) -> np.ndarray:
+        """(n,) widths of ``n`` toes from the big toe, in units."""
+        return self.spread(n, (self.big, self.second, self.little))
 
 
 # fmt: off
@@ -88,11 +127,16 @@ LEG = Outline(  # thigh, shin, ankle ring; reference: half the thigh's width at 
     front=(1.0, 1.2, 0.8, 0.66, 0.78, 0.58, 0.4, 0.4),  # the ankle's front is the sole's
     back=(1.0, 1.24, 0.8, 0.64, 0.95, 0.66, 0.46, 0.5),
 )
-FOOT = FootOutline(
-    names=("heel", "arch", "ball", "toe joints", "toe end"),
-    stations=(0.0, 0.25, 0.6, 0.8, 1.0),
-    sides=(1.0, 1.1, 1.45, 1.45, 1.3),
-    top=(1.0, 1.0, 0.75, 0.62, 0.58),
+FOOT = FootOutline(  # reference: the ankle ring (its front's half-width, its height)
+    names=("heel", "ankle back", "ankle front", "arch", "ball", "toe row"),
+    stations=((0, 0.0), (1, 0.0), (1, 1.0), (2, 0.5), (3, 0.0), (3, 1.0)),
+    sides=(0.85, 1.0, 1.0, 1.08, 1.25, 1.4),
+    top=(0.6, 1.0, 1.0, 0.72, 0.5, 0.36),
+    sole=(0.0, 0.0, 0.2, 0.16, 0.0, 0.0),
+)
+TOES = ToeRow(
+    big=1.55, second=1.0, little=0.7, gap=0.2, row=5.75,
+    lengths=(1.0, 0.97, 0.62), heights=(1.0, 0.85, 0.7), tip=0.7,
 )
 ARM = Outline(  # T-pose: upper arm, forearm, hand (palm down); reference: half the thickness
     # ANSUR II men: upper arm (biceps) 0.32 m, forearm 0.28 (its fullest, below the elbow),
