@@ -28,7 +28,7 @@ from .errors import (
 from .labels import LabelSet
 from .ops import intersect
 from .ops.extrude import extrude_faces
-from .ops.shape import ShapeReport, shape_to_curve
+from .ops.shape import ShapeReport, shape_to_curve, shape_to_section
 from .ops.subdivide import subdivide
 from .selection import Selection, check_name
 from .topology import Topology, face_normals, fan_triangles, signed_volume
@@ -499,6 +499,16 @@ class Model:
             projection,
             displacement,
             **options,
+        )
+        self._set_arrays(result.vertices)
+        return result.report
+
+    def shape_to_section(self, selection: Selection, section: Any, axis: int) -> ShapeReport:
+        """Displace the selection radially onto the prism swept by the convex ``section``
+        (k, 2) along coordinate ``axis``; see `modellib.ops.shape.shape_to_section`."""
+        sel = self._own(selection)
+        result = shape_to_section(
+            self._vertices, self._corners, self._offsets, sel.face_mask(), section, axis
         )
         self._set_arrays(result.vertices)
         return result.report

@@ -550,3 +550,67 @@ def _recursive(
         s0, h0 = np.where(take_a, s0, sm), np.where(take_a, h0, hm)
     hit, at, _ = _chord(s0, h0, s1, h1, height, eps)
     return hit, at
+
+
+def shape_to_section(
+    points: np.ndarray,
+    corners: np.ndarray,
+    offsets: np.ndarray,
+    region: np.ndarray,
+    section: object,
+    axis: int,
+    /,
+) -> ShapeResult:
+    """Displace the region's vertices radially onto the prism swept by a closed convex
+    ``section`` along coordinate ``axis``.
+
+    Each vertex moves in the plane across the axis, along the ray from the section's
+    centre (the mean of its points) through it, to where the ray leaves the section;
+    its coordinate along the axis is kept. A vertex at the centre stays. A prism grown
+    from a pleated footprint (a staircase of diagonal cells) becomes one of its
+    convex hull, with every vertex moved outwards only.
+
+    Parameters
+    ----------
+    points : (V, 3) float64 vertex positions
+    corners : (C,) int64 vertex of each face corner
+    offsets : (F + 1,) int64 CSR face offsets
+    region : (F,) bool mask of the faces whose vertices move
+    section : (k, 2) float, k >= 3, a convex polygon in order, in the cross
+        coordinates (the two axes other than ``axis``, ascending)
+    axis : int in {0, 1, 2}
+
+    Returns
+    -------
+    ShapeResult
+        New vertices (V, 3) and the `ShapeReport` (``missed`` is always 0).
+    """
+    polygon = np.asarray(section, dtype=np.float64)
+    if polygon.ndim != 2 or polygon.shape[1] != 2 or len(polygon) < 3:
+        raise ValueError(f"section: expected (k, 2) points with k >= 3, got {polygon.shape}")
+    if not np.all(np.isfinite(polygon)):
+        raise ValueError("section: points must be finite")
+    if axis not in (0, 1, 2):
+        raise ValueError(f"axis: expected 0, 1 or 2, got {axis!r}")
+    mask = region_mask(region, len(offsets) - 1)
+    used = np.zeros(len(points), dtype=bool)
+    used[corners[np.repeat(mask, np.diff(offsets))]] = True
+    ids = np.flatnonzero(used)
+    cross = [i for i in range(3) if i != axis]
+    centre = polygon.mean(axis=0)
+    d = points[ids][:, cross] - centre  # (n, 2) rays
+    a = polygon - centre  # (k, 2) edges a -> b
+    e = np.roll(polygon, -1, axis=0) - polygon
+    # centre + t d = a + s e: t = (a × e) / (d × e), s = (a × d) / (d × e)
+    den = d[:, :1] * e[:, 1] - d[:, 1:] * e[:, 0]  # (n, k)
+    safe = np.where(den == 0, 1.0, den)
+    t = (a[:, 0] * e[:, 1] - a[:, 1] * e[:, 0]) / safe
+    s = (a[:, 0] * d[:, 1:] - a[:, 1] * d[:, :1]) / safe
+    hit = (den != 0) & (t > 0) & (s >= -1e-12) & (s <= 1 + 1e-12)
+    scale = np.where(hit, t, np.inf).min(axis=1)
+    scale = np.where(np.isfinite(scale), scale, 1.0)
+    out = np.array(points, dtype=np.float64)
+    out[np.ix_(ids, cross)] = centre + scale[:, None] * d
+    shift = np.linalg.norm(out[ids] - points[ids], axis=1)
+    report = ShapeReport(len(ids), 0, float(shift.max()) if len(ids) else 0.0)
+    return ShapeResult(out, report)

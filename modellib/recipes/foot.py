@@ -17,6 +17,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial import ConvexHull
 
 from .. import grouping
 from ..curves import BSpline
@@ -152,6 +153,47 @@ def _facing(part: Selection, direction: Sequence[float], z: tuple[float, float],
     raise ParameterError("thickness", f"the ankle of {leg} has no faces facing {direction}")
 
 
+def _ring(model: Model, ankle: Selection) -> Selection:
+    """The side faces of the ``ankle`` ring (those touching the shin's ring), without its
+    bottom cap: a cap copied from a curved footprint has steep faces at its rim, which
+    would fold under the heel or the midfoot if they grew with the ring. ``ankle``
+    itself when it has no shin (a foot on its own)."""
+    joint = np.zeros(model.num_vertices, dtype=bool)
+    joint[_joint(model, ankle)] = True
+    if not joint.any():
+        return ankle
+    return ankle.where(np.logical_or.reduceat(joint[model.corners], model.offsets[:-1]))
+
+
+def _convex_ankle(model: Model, ring: Selection) -> None:
+    """Shape the ankle's side faces ``ring`` to the convex hull of their section (across
+    y, `Model.shape_to_section`): a leg grown from a footprint of diagonal cells (the
+    egg's at odd levels) has pleated rings, whose faces facing forwards or backwards
+    alternate with others and would fold where they grow into the foot. Every vertex
+    moves outwards only; a convex ring stays as it is."""
+    section = model.vertices[ring.vertex_indices()][:, [0, 2]]
+    model.shape_to_section(ring, section[ConvexHull(section).vertices], 1)
+
+
+def _level_ankle(model: Model, foot: Selection) -> None:
+    """Shear the ankle ring ``foot`` along y so that its top (the shin's ring, fitted by a
+    plane) is level: a leg grown from a curved footprint and narrowed to its outline
+    leaves its rings steeply tilted, and a foot grown from such a ring folds into the
+    shin above it."""
+    joint = model.vertices[_joint(model, foot)]
+    if len(joint) < 3:
+        return
+    centre = joint.mean(axis=0)
+    across = joint[:, [0, 2]] - centre[[0, 2]]
+    slope = np.linalg.lstsq(across, joint[:, 1] - centre[1], rcond=None)[0]
+    if np.abs(slope).max() < 1e-9:
+        return
+    shear = np.eye(4)
+    shear[1, [0, 2]] = -slope
+    shear[1, 3] = slope @ centre[[0, 2]]
+    model.transform(shear, foot)
+
+
 def grow_foot(
     model: Model,
     foot: Selection,
@@ -170,8 +212,11 @@ def grow_foot(
     Raises `ParameterError` when the ankle is already too deep for that, or has no
     faces facing forwards or backwards (``leg`` names the leg in the message).
     """
-    front = _facing(foot, FORWARD, (0.25, 1.0), leg)  # a diamond's sides reach past the
-    back = _facing(foot, -FORWARD, (0.0, 0.75), leg)  # middle
+    _level_ankle(model, foot)
+    ring = _ring(model, foot)
+    _convex_ankle(model, ring)
+    front = _facing(ring, FORWARD, (0.25, 1.0), leg)  # a diamond's sides reach past the
+    back = _facing(ring, -FORWARD, (0.0, 0.75), leg)  # middle
     lo, tip = back.bounding_box()[0][2], front.bounding_box()[1][2]
     joint = model.vertices[_joint(model, foot), 2]
     ahead = tip - (joint.max() if len(joint) else lo)  # the ankle's front past its top ring
