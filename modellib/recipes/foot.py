@@ -443,16 +443,23 @@ def refine_toes(
     model: Model, foot: Selection, toes: list[Selection], threshold: int, max_refinements: int
 ) -> None:
     """Flat-subdivide the toes (√2, smoothness 0: the surface stays) once, so that each
-    tip has a vertex of its own to round, then those holding fewer than
-    max(``threshold``, `TIP_FACES`) faces until none does (Algorithm 4's loop).
+    tip has a vertex of its own to round (a toe of several cells, the ball's end, twice:
+    the lines between its cells get one too, so that its tip rounds as one), then those
+    holding fewer than max(``threshold``, `TIP_FACES`) faces until none does (Algorithm
+    4's loop).
 
     Raises `ThresholdNotReachedError` when some toe still holds fewer than
     ``threshold`` after ``max_refinements`` levels.
     """
     need = max(threshold, TIP_FACES)
+    cells = [toe.num_faces for toe in toes]
     for level in range(max_refinements + 1):
-        # every toe once, for a vertex inside its tip; then those still short
-        short = [toe for toe in toes if toe.num_faces < need or level == 0]
+        # every toe once (one of several cells twice), then those still short
+        short = [
+            toe
+            for toe, k in zip(toes, cells, strict=True)
+            if toe.num_faces < need or level == 0 or (level == 1 and k > 1)
+        ]
         if not short or level == max_refinements:
             break
         region = _union(foot, short)
@@ -478,8 +485,10 @@ def toe_curves(model: Model, foot: Selection, toes: list[Selection], frame: Foot
     _scale(model, every, 2, 1, lo[1] + DOME * (hi[1] - lo[1]), dome, side=1.0, centre=root)
     boxes = np.array([np.array(toe.bounding_box())[:, 0] for toe in toes])  # (n, 2) x spans
     order = np.argsort(boxes[:, 0])
-    spans = boxes[order].ravel()  # each toe's x span, the ramps between in the gaps
-    lengths = np.repeat(TOES.spread(n, TOES.lengths)[order], 2)
+    # across each toe's x span the same dome (a tip of several columns is one round
+    # tip, not one point per column), ramps between in the gaps
+    spans = (boxes[order, :1] + DOME * np.ptp(boxes[order], axis=1)[:, None]).ravel()
+    lengths = (TOES.spread(n, TOES.lengths)[order][:, None] * dome).ravel()
     _scale(model, every, 2, 0, spans, lengths, side=1.0, centre=root)
     centres = boxes.mean(axis=1)
     heights = TOES.spread(n, TOES.heights)

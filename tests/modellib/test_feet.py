@@ -1,10 +1,11 @@
 """The feet and toes (paper Algorithm 4; issue 13 item 3 and issue 14's feet).
 
 Every recipe that grows the human's legs (`parts.create_leg`: the human, the egg
-human and the Luggage), at its defaults and at both ends of each foot slider: no
-face of a foot meets another face except along the edges and vertices they share,
-no vertex of a foot lies on another vertex, and every toe is a disk grown from at
-least ``toe_threshold`` faces, apart from its neighbours. The human and the egg
+human, the Luggage and the quadruped), at its defaults and at both ends of each
+slider that shapes the feet: no face of a foot meets another face except along the
+edges and vertices they share, no vertex of a foot lies on another vertex, and every
+toe is a disk grown from at least ``toe_threshold`` faces, apart from its
+neighbours; `LegSpec.faces` bounds the faces each leg adds. The human and the egg
 human stand on a heel behind the ankle and an arch, and their feet hold at most a
 quarter of the faces.
 """
@@ -20,23 +21,33 @@ from scipy.sparse.csgraph import connected_components
 
 from modellib import Model, recipes
 from modellib.errors import ThresholdNotReachedError
-from modellib.recipes import luggage
+from modellib.recipes import egg, human, luggage, parts, quadruped
 from modellib.recipes.foot import TOE_RINGS, foot_model, toe_cells
 
-RECIPES = ("human", "egg_human", "luggage")
+RECIPES = ("human", "egg_human", "luggage", "quadruped")
 HUMANS = ("human", "egg_human")
-SLIDERS = ("num_toes", "toe_threshold", "foot_length", "toe_length")
+# the sliders that shape a foot: its own, the leg's, and the egg's levels (odd levels
+# leave diagonal cells under its legs, so pleated rings)
+SLIDERS = (
+    "num_toes", "toe_threshold", "foot_length", "toe_length", "foot_height",
+    "leg_length", "leg_thickness", "levels", "smooth_levels",
+)  # fmt: skip
+MAX_FACES = 60_000  # slider ends estimated above this are left to tests/reliability
 
 
 def slider_cases() -> list[tuple[str, dict]]:
-    """Each recipe at its defaults, then each foot slider alone at its minimum and maximum."""
+    """Each recipe at its defaults, then each foot slider alone at its minimum and maximum
+    (those the estimate allows)."""
     cases = []
     for name in RECIPES:
-        props = recipes.get(name).Params.model_json_schema()["properties"]
+        recipe = recipes.get(name)
+        props = recipe.Params.model_json_schema()["properties"]
         cases.append((name, {}))
         for field in SLIDERS:
-            if field in props:
-                cases += [(name, {field: props[field][end]}) for end in ("minimum", "maximum")]
+            for end in ("minimum", "maximum") if field in props else ():
+                values = {field: props[field][end]}
+                if recipe.params(values).estimate_faces() <= MAX_FACES:
+                    cases.append((name, values))
     return cases
 
 
@@ -67,8 +78,8 @@ def vertex_mask(model: Model, faces: np.ndarray) -> np.ndarray:
 
 
 def threshold(name: str, values: dict) -> int:
-    if name == "luggage":
-        return luggage.TOE_THRESHOLD
+    if name in ("luggage", "quadruped"):
+        return {"luggage": luggage, "quadruped": quadruped}[name].TOE_THRESHOLD
     return recipes.get(name).params(values).toe_threshold
 
 
@@ -127,8 +138,8 @@ def test_every_toe_is_a_disk_of_threshold_faces_apart_from_the_others(name, valu
     one edge-connected piece whose rim on the foot is one simple loop (its footprint is
     a disk: no two faces touching at a vertex only), its tip holds at least the
     threshold's faces, and no two toes share a vertex (a gap cell lies between)."""
-    smooth = {"smooth_levels": 0} if name in HUMANS else {}
-    model = recipes.build(name, {**values, **smooth})
+    smooth = "smooth_levels" in recipes.get(name).Params.model_fields
+    model = recipes.build(name, {**values, **({"smooth_levels": 0} if smooth else {})})
     t = threshold(name, values)
     for foot, toes in feet_and_toes(model).items():
         assert toes, f"{foot} has no toes"
@@ -181,6 +192,79 @@ def test_toe_tips_are_rounded_in_both_views():
 def test_drawn_humans_grow_every_toe_from_threshold_faces(num_toes, threshold, cells):
     values = dict(num_toes=num_toes, toe_threshold=threshold, torso_cells=cells)
     test_every_toe_is_a_disk_of_threshold_faces_apart_from_the_others("human", values)
+
+
+@settings(max_examples=8, deadline=None)
+@given(
+    levels=st.integers(8, 11),
+    thickness=st.floats(0.04, 0.3),
+    num_toes=st.integers(1, 10),
+    threshold=st.integers(1, 64),
+    smooth=st.integers(0, 2),
+)
+def test_drawn_egg_humans_have_solid_feet(levels, thickness, num_toes, threshold, smooth):
+    values = dict(
+        levels=levels,
+        leg_thickness=thickness,
+        num_toes=num_toes,
+        toe_threshold=threshold,
+        smooth_levels=smooth,
+    )
+    test_feet_meet_nothing_and_share_no_position("egg_human", values)
+
+
+@pytest.mark.parametrize("name", HUMANS)
+def test_the_toe_threshold_refines_only_the_toes(name):
+    """The faces of the foot outside its toes are the same at every threshold."""
+    props = recipes.get(name).Params.model_json_schema()["properties"]["toe_threshold"]
+    rest, toes = [], []
+    for value in (props["minimum"], props["maximum"]):
+        model = recipes.build(name, toe_threshold=value, smooth_levels=0)
+        toe = np.zeros(model.num_faces, dtype=bool)
+        for part in feet_and_toes(model)["left_foot"]:
+            toe |= model.selection(part).face_mask()
+        rest.append(np.count_nonzero(model.selection("left_foot").face_mask() & ~toe))
+        toes.append(np.count_nonzero(toe))
+    assert rest[0] == rest[1] and toes[1] > toes[0]
+
+
+# ---- the face estimate --------------------------------------------------------------------
+
+
+@pytest.fixture
+def leg_faces(monkeypatch):
+    """Records, while a recipe estimates and builds, each `LegSpec.faces` bound and the
+    faces each `create_leg` call adds: ``(bounds, added)``."""
+    bounds, added = [], []
+    faces, create_leg = parts.LegSpec.faces, parts.create_leg
+
+    def bound(self, *args, **kwargs):
+        bounds.append(faces(self, *args, **kwargs))
+        return bounds[-1]
+
+    def grow(model, *args, **kwargs):
+        before = model.num_faces
+        leg = create_leg(model, *args, **kwargs)
+        added.append(model.num_faces - before)
+        return leg
+
+    monkeypatch.setattr(parts.LegSpec, "faces", bound)
+    for module in (human, egg, luggage, quadruped):
+        monkeypatch.setattr(module, "create_leg", grow)
+    return bounds, added
+
+
+@pytest.mark.parametrize(("name", "values"), slider_cases())
+def test_the_leg_estimate_bounds_every_leg(name, values, leg_faces):
+    bounds, added = leg_faces
+    recipe = recipes.get(name)
+    params = recipe.params(values)
+    params.estimate_faces()
+    bound = max(bounds)
+    recipe.build(params)
+    assert max(added) <= bound
+    if not values:  # and within twice the leg at the defaults
+        assert bound <= 2 * min(added), (bound, added)
 
 
 # ---- Algorithm 4 on a bare foot -----------------------------------------------------------

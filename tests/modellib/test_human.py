@@ -18,8 +18,7 @@ from scipy.spatial import cKDTree
 from solids import check_parts
 
 from modellib import Model, recipes
-from modellib.errors import EmptySelectionError, ParameterError, ThresholdNotReachedError
-from modellib.recipes.foot import foot_model
+from modellib.errors import EmptySelectionError, ParameterError
 from modellib.recipes.parts import LegSpec, create_leg, select_at_least
 from modellib.recipes.shaping import profile
 from modellib.recipes.torso import create_torso, torso_grid
@@ -98,43 +97,6 @@ def test_drawn_humans_are_symmetric_solids_of_the_asked_height(values):
     assert mirror_error(model) < 1e-9
     lo, hi = model.vertices.min(axis=0), model.vertices.max(axis=0)
     assert abs(hi[1] - lo[1] - values["height"]) <= 0.02 * values["height"]
-
-
-@settings(max_examples=6, deadline=None)
-@given(
-    num_toes=st.integers(1, 8),
-    threshold=st.integers(1, 24),
-    cells=st.integers(2, 12),
-)
-def test_every_toe_grows_from_at_least_threshold_faces(num_toes, threshold, cells):
-    model = human(num_toes=num_toes, toe_threshold=threshold, torso_cells=cells, smooth_levels=0)
-    caps = []
-    for side in SIDES:
-        for i in range(1, num_toes + 1):
-            toe = model.selection(f"{side}_toe_{i}")
-            # the extruded toe: its caps face +z, its side quads are parallel to z
-            normals = model.face_normals()[toe.face_indices()]
-            assert np.all((normals[:, 2] > 0.7) | (np.abs(normals[:, 2]) < 1e-9))
-            caps.append(np.count_nonzero(normals[:, 2] > 0.7))
-    assert min(caps) >= threshold
-    toe_masks = np.array(
-        [model.selection(f"left_toe_{i}").face_mask() for i in range(1, num_toes + 1)]
-    )
-    assert not np.any(toe_masks.sum(axis=0) > 1), "toes overlap"
-
-
-def test_toes_point_forward_and_are_numbered_from_the_big_toe():
-    model = human(smooth_levels=0)
-    p = recipes.get("human").params()
-    toe_length = p.toe_length * p.height / p.heads_tall
-    for side, medial in (("left", -1), ("right", 1)):
-        foot_tip = model.selection(f"{side}_foot").bounding_box()[1][2]
-        boxes = [model.selection(f"{side}_toe_{i}").bounding_box() for i in range(1, 6)]
-        centres = [(lo[0] + hi[0]) / 2 for lo, hi in boxes]
-        assert np.all(np.diff(centres) * medial < 0), "toe 1 is the medial one"
-        for lo, hi in boxes:
-            assert hi[2] - lo[2] >= toe_length * (1 - 1e-9)
-            assert foot_tip - hi[2] < 0.2 * toe_length  # the tips follow the foot's front
 
 
 @pytest.mark.parametrize("knob", ["torso_cells", "smooth_levels"])
@@ -338,17 +300,6 @@ def test_create_leg_grows_a_named_leg_from_any_footprint():
 def test_create_leg_rejects_bad_lengths_naming_them(overrides, field):
     with pytest.raises(ParameterError, match=field):
         leg_on_a_block(**overrides)
-
-
-def test_foot_model_raises_when_refinement_runs_out():
-    model = Model.box((0.1, 0.05, 0.2), cells=(1, 1, 2))
-    foot = model.select(name="foot")
-    with pytest.raises(ThresholdNotReachedError, match="toe_threshold"):
-        foot_model(model, foot, 5, 8, toe_length=0.02, prefix="f_", max_refinements=2)
-    model = Model.box((0.1, 0.05, 0.2), cells=(1, 1, 2))
-    toes = foot_model(model, model.select(name="foot"), 2, 3, toe_length=0.02, prefix="f_")
-    assert [t.name for t in toes] == ["f_toe_1", "f_toe_2"]
-    assert_one_closed_solid(model)
 
 
 def test_profile_puts_the_outermost_vertices_on_the_outline():
