@@ -503,12 +503,15 @@ class Model:
         self._set_arrays(result.vertices)
         return result.report
 
-    def shape_to_section(self, selection: Selection, section: Any, axis: int) -> ShapeReport:
-        """Displace the selection radially onto the prism swept by the convex ``section``
-        (k, 2) along coordinate ``axis``; see `modellib.ops.shape.shape_to_section`."""
+    def shape_to_section(
+        self, selection: Selection, section: Any, axis: int, only: Any = None
+    ) -> ShapeReport:
+        """Displace the selection's vertices (those in the (V,) mask ``only``, if given)
+        radially onto the prism swept by the convex ``section`` (k, 2) along coordinate
+        ``axis``; see `modellib.ops.shape.shape_to_section`."""
         sel = self._own(selection)
         result = shape_to_section(
-            self._vertices, self._corners, self._offsets, sel.face_mask(), section, axis
+            self._vertices, self._corners, self._offsets, sel.face_mask(), section, axis, only
         )
         self._set_arrays(result.vertices)
         return result.report

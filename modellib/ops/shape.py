@@ -560,6 +560,7 @@ def shape_to_section(
     section: object,
     axis: int,
     /,
+    only: np.ndarray | None = None,
 ) -> ShapeResult:
     """Displace the region's vertices radially onto the prism swept by a closed convex
     ``section`` along coordinate ``axis``.
@@ -579,6 +580,7 @@ def shape_to_section(
     section : (k, 2) float, k >= 3, a convex polygon in order, in the cross
         coordinates (the two axes other than ``axis``, ascending)
     axis : int in {0, 1, 2}
+    only : (V,) bool or None, the vertices that may move (None: all of the region's)
 
     Returns
     -------
@@ -595,7 +597,7 @@ def shape_to_section(
     mask = region_mask(region, len(offsets) - 1)
     used = np.zeros(len(points), dtype=bool)
     used[corners[np.repeat(mask, np.diff(offsets))]] = True
-    ids = np.flatnonzero(used)
+    ids = np.flatnonzero(used if only is None else used & np.asarray(only, dtype=bool))
     cross = [i for i in range(3) if i != axis]
     centre = polygon.mean(axis=0)
     d = points[ids][:, cross] - centre  # (n, 2) rays

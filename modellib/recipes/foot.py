@@ -1,14 +1,16 @@
 """The foot and its toes (paper Algorithm 4, FootModel; spec §5.3).
 
-A leg's ankle ring grows a heel backwards and a midfoot and a ball ring forwards
-(`grow_foot`), and the foot is shaped to the side view of its outline, the instep
-and the arch (`foot_curves`). `foot_model` then lays the toe region out as a row of
-cells across the front: the ball ring's end (the second toe) and, on either side,
-one cell per toe and per gap, made by extruding the ball ring's sides outwards. The
-foot is shaped to the top view of its outline, the toe cells are refined until every
-toe holds ``toe_threshold`` faces, and the toes grow from them in rings, shaped to
-round tips. Each toe's footprint is its cell (or the ball's end), so it is
-edge-connected by construction, and a gap cell separates every two toes.
+A leg's ankle ring, levelled and made convex (a leg grown from a curved or pleated
+footprint leaves it tilted and folded), grows a heel backwards and a midfoot and a
+ball ring forwards from its sides (`grow_foot`), and the foot is shaped to the side
+view of its outline, the instep and the arch (`foot_curves`). `foot_model` then lays
+the toe region out as a row of cells across the front: the ball ring's end (the
+second toe) and, on either side, one cell per toe and per gap, made by extruding the
+ball ring's sides outwards. The foot is shaped to the top view of its outline, the
+toe cells are refined until every toe holds ``toe_threshold`` faces, and the toes
+grow from them in rings, shaped to round tips. Each toe's footprint is its cell (or
+the ball's end), so it is edge-connected by construction, and a gap cell separates
+every two toes.
 """
 
 from __future__ import annotations
@@ -30,7 +32,9 @@ from .shaping import AXIS, shape_side
 
 FOOT_RINGS = 2  # fewest rings from the ankle's front to the toe row: the midfoot and the ball
 TOE_RINGS = 2  # rings of every toe: a short one at the root, then the toe
-TOE_ROOT = 0.2  # the root ring's share of the toe length
+TOE_ROOT = 0.2  # the root ring's share of the toe length, ...
+ROOT_GAP = 1.0  # ... and at most this many gaps between toes (a longer root ring rounds,
+# once smoothed, into the next toe)
 TIP_FACES = 4  # faces a toe's tip needs to be rounded: four around a vertex of its own
 HEEL = 0.45  # the heel reaches behind the ankle ring by this share of the foot in front of it
 BALL = 0.6  # the ball ring's share of the foot from the ankle's front to the toe row
@@ -165,14 +169,20 @@ def _ring(model: Model, ankle: Selection) -> Selection:
     return ankle.where(np.logical_or.reduceat(joint[model.corners], model.offsets[:-1]))
 
 
-def _convex_ankle(model: Model, ring: Selection) -> None:
-    """Shape the ankle's side faces ``ring`` to the convex hull of their section (across
-    y, `Model.shape_to_section`): a leg grown from a footprint of diagonal cells (the
-    egg's at odd levels) has pleated rings, whose faces facing forwards or backwards
-    alternate with others and would fold where they grow into the foot. Every vertex
-    moves outwards only; a convex ring stays as it is."""
-    section = model.vertices[ring.vertex_indices()][:, [0, 2]]
-    model.shape_to_section(ring, section[ConvexHull(section).vertices], 1)
+def _convex_ankle(model: Model, ankle: Selection, ring: Selection) -> None:
+    """Shape the top and the bottom loop of the ``ankle``'s side faces ``ring`` each to
+    the convex hull of its section (across y, `Model.shape_to_section`): a leg grown
+    from a footprint of diagonal cells (the egg's at odd levels) has pleated rings,
+    whose faces facing forwards or backwards alternate with others and would fold
+    where they grow into the foot. Every vertex moves outwards only; a convex loop
+    stays as it is."""
+    top = np.zeros(model.num_vertices, dtype=bool)
+    top[_joint(model, ankle)] = True
+    on_ring = vertex_mask(model, ring.face_mask())
+    for loop in (top & on_ring, ~top & on_ring):
+        section = model.vertices[loop][:, [0, 2]]
+        if len(section) >= 3:
+            model.shape_to_section(ring, section[ConvexHull(section).vertices], 1, loop)
 
 
 def _level_ankle(model: Model, foot: Selection) -> None:
@@ -214,7 +224,7 @@ def grow_foot(
     """
     _level_ankle(model, foot)
     ring = _ring(model, foot)
-    _convex_ankle(model, ring)
+    _convex_ankle(model, foot, ring)
     front = _facing(ring, FORWARD, (0.25, 1.0), leg)  # a diamond's sides reach past the
     back = _facing(ring, -FORWARD, (0.0, 0.75), leg)  # middle
     lo, tip = back.bounding_box()[0][2], front.bounding_box()[1][2]
@@ -440,25 +450,30 @@ def _flatten_row(model: Model, row: Selection) -> None:
 
 
 def refine_toes(
-    model: Model, foot: Selection, toes: list[Selection], threshold: int, max_refinements: int
+    model: Model,
+    foot: Selection,
+    toes: list[Selection],
+    threshold: int,
+    max_refinements: int,
+    end: int,
 ) -> None:
     """Flat-subdivide the toes (√2, smoothness 0: the surface stays) once, so that each
-    tip has a vertex of its own to round (a toe of several cells, the ball's end, twice:
-    the lines between its cells get one too, so that its tip rounds as one), then those
-    holding fewer than max(``threshold``, `TIP_FACES`) faces until none does (Algorithm
-    4's loop).
+    tip has a vertex of its own to round (toe ``end``, grown from the ball's end, twice
+    when it holds several faces: the lines between them get one too, so that its tip
+    rounds as one), then those holding fewer than max(``threshold``, `TIP_FACES`) faces
+    until none does (Algorithm 4's loop).
 
     Raises `ThresholdNotReachedError` when some toe still holds fewer than
     ``threshold`` after ``max_refinements`` levels.
     """
     need = max(threshold, TIP_FACES)
-    cells = [toe.num_faces for toe in toes]
+    twice = toes[end].num_faces > 1
     for level in range(max_refinements + 1):
-        # every toe once (one of several cells twice), then those still short
+        # every toe once (the ball's end of several faces twice), then those still short
         short = [
             toe
-            for toe, k in zip(toes, cells, strict=True)
-            if toe.num_faces < need or level == 0 or (level == 1 and k > 1)
+            for i, toe in enumerate(toes)
+            if toe.num_faces < need or level == 0 or (level == 1 and twice and i == end)
         ]
         if not short or level == max_refinements:
             break
@@ -473,10 +488,10 @@ def refine_toes(
 
 
 def toe_curves(model: Model, foot: Selection, toes: list[Selection], frame: FootFrame) -> None:
-    """Shape the grown toes (from the big toe): tips rounded in both views (each toe's
-    corners `ToeRow.tip` as long as its middle), lengths along an arc (`ToeRow.lengths`,
-    each toe whole) and heights falling outwards (`ToeRow.heights`, with the ball under
-    them)."""
+    """Shape the grown toes (from the big toe): tips domed in both views (the middle of
+    each edge of a toe's tip `ToeRow.tip` as long as its middle), lengths along an arc
+    (`ToeRow.lengths`, each toe whole) and heights falling outwards (`ToeRow.heights`,
+    with the ball under them)."""
     n = len(toes)
     every = _union(foot, toes)
     root, sole = frame.ends[4], frame.sole
@@ -525,11 +540,14 @@ def foot_model(
     _count(threshold, "toe_threshold")
     ball_ring = _ball_ring(model, foot)
     frame = FootFrame.of(model, foot, ball_ring[1])
+    lo, hi = ball_ring[0].bounding_box()
+    cells = toe_cells(num_toes, FOOT.sides[-1] * (hi[0] - lo[0]))[0]
+    root = np.append(ROOT_GAP * cells[1 : 2 * num_toes - 1 : 2], TOE_ROOT * toe_length).min()
     toes = toe_row(model, foot, frame, num_toes, -1.0 if medial is None else medial, ball_ring)
-    refine_toes(model, foot, toes, threshold, max_refinements)
+    refine_toes(model, foot, toes, threshold, max_refinements, end=min(1, num_toes - 1))
     every = _union(foot, toes)
-    caps = model.extrude(every, (0.0, 0.0, TOE_ROOT * toe_length))  # no two toes meet
-    model.extrude(caps, (0.0, 0.0, (1 - TOE_ROOT) * toe_length))
+    caps = model.extrude(every, (0.0, 0.0, root))  # no two toes meet
+    model.extrude(caps, (0.0, 0.0, toe_length - root))
     every.release()
     named = [toe.select(name=f"{prefix}toe_{i}") for i, toe in enumerate(toes, start=1)]
     toe_curves(model, foot, named, frame)

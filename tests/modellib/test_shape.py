@@ -470,3 +470,49 @@ def test_both_sides_shaped_in_turn_stay_mirror_symmetric(levels, cells):
     outline = right(ts)
     x_at = np.interp(v[on_side, 1], outline[::-1, 1], outline[::-1, 0])
     np.testing.assert_allclose(np.abs(v[on_side, 0]), x_at, atol=1e-6)
+
+
+# ---- shaping to a closed section ----------------------------------------------------------
+
+SQUARE = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])  # (x, z), in order
+
+
+def pleated_prism() -> Model:
+    """A prism along y (y in [0, 1]) over a star: the corners of ``SQUARE`` alternating
+    with its edges' midpoints pulled halfway to the centre (pleats)."""
+    ring = [(-1, -1), (0, -0.5), (1, -1), (0.5, 0), (1, 1), (0, 0.5), (-1, 1), (-0.5, 0)]
+    bottom = np.insert(np.array(ring, dtype=float), 1, 0.0, axis=1)
+    top = bottom + (0.0, 1.0, 0.0)
+    quads = [[i, (i + 1) % 8, 8 + (i + 1) % 8, 8 + i] for i in range(8)]
+    return Model.from_arrays(np.concatenate([bottom, top]), quads)
+
+
+def test_shape_to_section_puts_every_vertex_on_the_section_along_its_ray():
+    m = pleated_prism()
+    before = m.vertices.copy()
+    report = m.shape_to_section(m.root, SQUARE, 1)
+    a, b = before[:, [0, 2]], m.vertices[:, [0, 2]]
+    assert np.allclose(np.abs(b).max(axis=1), 1.0)  # on the square
+    assert np.array_equal(m.vertices[:, 1], before[:, 1])  # nothing moves along the axis
+    assert np.allclose(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], 0.0)  # along its ray
+    assert np.all(np.linalg.norm(b, axis=1) >= np.linalg.norm(a, axis=1))  # outwards
+    assert report.moved == 16 and report.max_displacement == pytest.approx(0.5)
+
+
+def test_shape_to_section_moves_only_the_chosen_vertices():
+    m = pleated_prism()
+    before = m.vertices.copy()
+    only = np.zeros(m.num_vertices, dtype=bool)
+    only[8:] = True
+    m.shape_to_section(m.root, SQUARE, 1, only)
+    assert np.array_equal(m.vertices[:8], before[:8])
+    assert np.allclose(np.abs(m.vertices[8:, [0, 2]]).max(axis=1), 1.0)
+
+
+@pytest.mark.parametrize(
+    "section", [np.zeros((2, 2)), np.zeros((4, 3)), np.array([[0, 0], [1, 0], [np.nan, 1]])]
+)
+def test_shape_to_section_rejects_a_malformed_section(section):
+    m = pleated_prism()
+    with pytest.raises(ValueError, match="section"):
+        m.shape_to_section(m.root, section, 1)
