@@ -245,7 +245,6 @@ def test_the_hands_are_a_valid_part_of_one_solid(recipe, values):
     assert not np.isin(groups.vertices, hand_vertices).any(), "coincident vertices in a hand"
 
 
-@pytest.mark.xfail(reason="the feet's toes intersect (foot.py, its owner's)", strict=False)
 def test_the_default_human_has_no_self_intersection(default):
     assert len(default.self_intersections()) == 0
     assert len(default.coincident_vertices().vertices) == 0
