@@ -338,14 +338,15 @@ def toe_cells(num_toes: int, width: float) -> tuple[np.ndarray, int]:
     """The toe row across a front ``width`` wide, from the big toe outwards.
 
     Returns the cell widths (m,) in metres, toe ``i`` (from 0) in cell ``2 i`` and
-    gaps between (a toeless pad last when the toes fill fewer than `ToeRow.row`
-    units), and the index of the middle cell, the second toe (the first if alone).
+    gaps between (a toeless pad last when two toes or more fill fewer than
+    `ToeRow.row` units; a single toe, a hoof, is the whole row), and the index of the
+    middle cell, the second toe (the first if alone).
     """
     toes = TOES.widths(num_toes)
     cells = np.zeros(2 * num_toes - 1)
     cells[::2], cells[1::2] = toes, TOES.gap
     pad = TOES.row - cells.sum()
-    if pad > TOES.gap:
+    if num_toes > 1 and pad > TOES.gap:
         cells = np.append(cells, pad)
     return cells * width / cells.sum(), min(2, 2 * num_toes - 2)
 

@@ -330,7 +330,8 @@ def test_toe_cells_grade_the_toes_with_gaps_between():
     toes, gaps = cells[::2], cells[1::2]
     assert toes[0] == toes.max() and np.all(np.diff(toes[1:]) < 0)
     assert np.all(gaps > 0) and np.all(gaps < toes.min())
-    assert toe_cells(1, 0.1)[1] == 0  # a single toe is the ball's end, with a pad beside
+    assert toe_cells(1, 0.1)[1] == 0  # a single toe is the ball's end, the whole row
+    assert len(toe_cells(1, 0.1)[0]) == 1 and len(toe_cells(3, 0.1)[0]) == 6  # a pad beside
 
 
 # ---- the human's feet --------------------------------------------------------------------
