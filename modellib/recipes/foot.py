@@ -488,11 +488,13 @@ def refine_toes(
         )
 
 
-def toe_curves(model: Model, foot: Selection, toes: list[Selection], frame: FootFrame) -> None:
-    """Shape the grown toes (from the big toe): tips domed in both views (the middle of
-    each edge of a toe's tip `ToeRow.tip` as long as its middle), lengths along an arc
-    (`ToeRow.lengths`, each toe whole) and heights falling outwards (`ToeRow.heights`,
-    with the ball under them)."""
+def toe_curves(
+    model: Model, foot: Selection, toes: list[Selection], frame: FootFrame, end: int
+) -> None:
+    """Shape the grown toes (from the big toe; toe ``end`` grown from the ball's end):
+    tips domed in both views (the middle of each edge of a toe's tip `ToeRow.tip` as
+    long as its middle), lengths along an arc (`ToeRow.lengths`) and heights falling
+    outwards (`ToeRow.heights`, with the ball under them)."""
     n = len(toes)
     every = _union(foot, toes)
     root, sole = frame.ends[4], frame.sole
@@ -501,10 +503,12 @@ def toe_curves(model: Model, foot: Selection, toes: list[Selection], frame: Foot
     _scale(model, every, 2, 1, lo[1] + DOME * (hi[1] - lo[1]), dome, side=1.0, centre=root)
     boxes = np.array([np.array(toe.bounding_box())[:, 0] for toe in toes])  # (n, 2) x spans
     order = np.argsort(boxes[:, 0])
-    # across each toe's x span the same dome (a tip of several columns is one round
-    # tip, not one point per column), ramps between in the gaps
+    # across the ball's end, a tip of several columns, the same dome (one round tip,
+    # not one point per column; a toe of one cell rounds about its own middle vertex),
+    # each toe whole, ramps between in the gaps
+    across = np.where(np.arange(n)[:, None] == end, dome, 1.0)[order]
     spans = (boxes[order, :1] + DOME * np.ptp(boxes[order], axis=1)[:, None]).ravel()
-    lengths = (TOES.spread(n, TOES.lengths)[order][:, None] * dome).ravel()
+    lengths = (TOES.spread(n, TOES.lengths)[order][:, None] * across).ravel()
     _scale(model, every, 2, 0, spans, lengths, side=1.0, centre=root)
     centres = boxes.mean(axis=1)
     heights = TOES.spread(n, TOES.heights)
@@ -545,11 +549,12 @@ def foot_model(
     cells = toe_cells(num_toes, FOOT.sides[-1] * (hi[0] - lo[0]))[0]
     root = np.append(ROOT_GAP * cells[1 : 2 * num_toes - 1 : 2], TOE_ROOT * toe_length).min()
     toes = toe_row(model, foot, frame, num_toes, -1.0 if medial is None else medial, ball_ring)
-    refine_toes(model, foot, toes, threshold, max_refinements, end=min(1, num_toes - 1))
+    end = min(1, num_toes - 1)  # the toe grown from the ball's end (the middle cell)
+    refine_toes(model, foot, toes, threshold, max_refinements, end=end)
     every = _union(foot, toes)
     caps = model.extrude(every, (0.0, 0.0, root))  # no two toes meet
     model.extrude(caps, (0.0, 0.0, toe_length - root))
     every.release()
     named = [toe.select(name=f"{prefix}toe_{i}") for i, toe in enumerate(toes, start=1)]
-    toe_curves(model, foot, named, frame)
+    toe_curves(model, foot, named, frame, end)
     return named
