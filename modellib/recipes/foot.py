@@ -53,15 +53,16 @@ def toe_faces_bound(num_toes: int, threshold: int, end_faces: int) -> int:
     for ``num_toes`` toes of ``threshold`` faces on a ball end of ``end_faces`` faces.
 
     The heel is one ring of the ankle's back; the toe row adds 4 faces per side cell
-    (at most 2 n - 1 of them); a toe grown from one cell ends with fewer than 2 t
-    faces at its tip (refinement doubles them), the one grown from the ball's k
-    faces with at most 2 t + 3 k + 1, and every toe adds `TOE_RINGS` rings of its
-    outline (4 edges, or 2 k + 2).
+    (at most 2 n - 1 of them, none for a single toe); a toe grown from one cell ends
+    with fewer than 2 t faces at its tip (refinement doubles them), the one grown
+    from the ball's k faces with at most max(2 t, 6 k + 2) (two levels first), and
+    every toe adds `TOE_RINGS` rings of its outline (4 edges, or 2 k + 2).
     """
     n, k, t = num_toes, end_faces, max(threshold, TIP_FACES)
     heel = 4 * k + 4
-    row = 4 * (2 * n - 1)
-    toes = (n - 1) * (2 * t + TOE_RINGS * 4) + 2 * t + 3 * k + 1 + TOE_RINGS * (2 * k + 2)
+    row = 4 * (2 * n - 1) if n > 1 else 0
+    end = max(2 * t, 6 * k + 2) + TOE_RINGS * (2 * k + 2)
+    toes = (n - 1) * (2 * t + TOE_RINGS * 4) + end
     return heel + row + toes + 16
 
 

@@ -220,8 +220,10 @@ def test_drawn_humans_have_solid_feet(num_toes, threshold, cells, smooth, foot, 
 
 
 @pytest.mark.xfail(
-    reason="known: at odd egg levels the legs' rings are pleated (a staircase of diagonal "
-    "cells) and some ankles still fold; ten thin toes fold once smoothed",
+    reason="known: at odd egg levels the legs grow from a staircase of diagonal cells and "
+    "their rings are pleated (thick legs' shins fold before any foot grows), so some "
+    "ankles still fold at smooth_levels 0; narrow toes refined to many faces fold once "
+    "smoothed",
     strict=False,
 )
 @settings(max_examples=8, deadline=None)
