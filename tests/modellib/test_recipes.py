@@ -12,7 +12,7 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
-from solids import check_parts, check_solid
+from solids import check_no_self_intersection, check_parts, check_solid
 
 from modellib import recipes
 from modellib.errors import ParameterError
@@ -39,10 +39,30 @@ def params_strategy(recipe: recipes.Recipe) -> st.SearchStrategy[dict]:
     return st.fixed_dictionaries(fields)
 
 
+def slider_ends(name: str) -> list[dict]:
+    """Every numeric field at its minimum, then each alone at its minimum and maximum."""
+    props = recipes.get(name).Params.model_json_schema()["properties"]
+    numeric = {f: p for f, p in props.items() if p["type"] in ("number", "integer")}
+    ends = [{f: p["minimum"] for f, p in numeric.items()}]
+    return ends + [{f: p[end]} for f, p in numeric.items() for end in ("minimum", "maximum")]
+
+
+#: issue 13's open cases: the slider ends that still intersect, by recipe (an end listed
+#: here that stops intersecting fails the test, so the list only shrinks)
+INTERSECTING_ENDS = {
+    "egg_human": [{"taper": 0.5}, {"levels": 11}, {"min_faces": 16}, {"arm_thickness": 0.2},
+                  {"leg_thickness": 0.3}],
+    "human": [slider_ends("human")[0]],
+}  # fmt: skip
+#: recipes some drawn parameter sets of which still intersect (issue 13)
+INTERSECTING_DRAWS = {"egg_human", "human", "quadruped"}
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_defaults_build_a_closed_named_solid(name):
     model = recipes.build(name)
     check_solid(model)
+    check_no_self_intersection(model)
     check_parts(model)
 
 
@@ -76,12 +96,31 @@ def test_drawn_parameters_build_valid_solids(name, data):
         assert model.num_faces <= recipe.estimate_faces(params)
 
 
-def slider_ends(name: str) -> list[dict]:
-    """Every numeric field at its minimum, then each alone at its minimum and maximum."""
-    props = recipes.get(name).Params.model_json_schema()["properties"]
-    numeric = {f: p for f, p in props.items() if p["type"] in ("number", "integer")}
-    ends = [{f: p["minimum"] for f, p in numeric.items()}]
-    return ends + [{f: p[end]} for f, p in numeric.items() for end in ("minimum", "maximum")]
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(n, marks=pytest.mark.xfail(reason="issue 13: some draws still intersect"))
+        if n in INTERSECTING_DRAWS
+        else n
+        for n in NAMES
+    ],
+)
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data())
+def test_drawn_parameters_do_not_intersect_themselves(name, data):
+    recipe = recipes.get(name)
+    try:
+        params = recipe.params(data.draw(params_strategy(recipe)))
+    except ValidationError:
+        assume(False)
+    check_no_self_intersection(recipe.build(params))
+
+
+def end_cases(name: str) -> list:
+    """pytest params of every slider end of ``name``, the known intersecting ones marked."""
+    known = INTERSECTING_ENDS.get(name, [])
+    mark = pytest.mark.xfail(reason="issue 13: still intersects", strict=True)
+    return [pytest.param(name, v, marks=[mark] if v in known else []) for v in slider_ends(name)]
 
 
 @pytest.mark.parametrize(
@@ -98,6 +137,16 @@ def test_slider_ends_build_valid_solids_within_the_estimate(name, values):
     check_parts(model)
     if recipe.estimate_faces is not None:
         assert model.num_faces <= recipe.estimate_faces(params)
+
+
+@pytest.mark.parametrize(("name", "values"), [c for name in NAMES for c in end_cases(name)])
+def test_slider_ends_do_not_intersect_themselves(name, values):
+    recipe = recipes.get(name)
+    try:
+        params = recipe.params(values)
+    except ValidationError:
+        pytest.skip("the cross-field checks reject these values")
+    check_no_self_intersection(recipe.build(params))
 
 
 @pytest.mark.parametrize("name", NAMES)
