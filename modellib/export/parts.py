@@ -1,11 +1,11 @@
 """From a labeled model to per-part triangle meshes with crease-angle normals.
 
-Every exporter sees a model as a tree of parts: one part per named selection,
-under one root part that stands for the whole model. Each face belongs to
-exactly one part, its most specific named selection (`assign_parts`). Each part
-is then cut into a triangle mesh of its own whose vertices are split where the
-surface has a crease, so box edges stay sharp and subdivided surfaces stay
-smooth (`split_parts`). Normals are computed on the whole surface before it is
+Every exporter sees a model as the tree of parts of `modellib.partition`: one
+part per named selection, under one root part that stands for the whole model,
+each face in exactly one part (`assign_parts`). Each part is then cut into a
+triangle mesh of its own whose vertices are split where the surface has a
+crease, so box edges stay sharp and subdivided surfaces stay smooth
+(`split_parts`). Normals are computed on the whole surface before it is
 cut into parts, so a vertex on a smooth seam carries one normal in both parts.
 It also holds what every writer shares: the check of the ``metadata`` mapping,
 the root part's name and each part's material.
@@ -23,6 +23,7 @@ import numpy as np
 
 from .. import grouping
 from ..errors import ExportError
+from ..partition import ROOT_NAME, Parts, assign_parts
 from ..selection import NAME_PATTERN
 from ..topology import Topology, face_area_vectors, fan_triangles
 
@@ -32,8 +33,6 @@ if TYPE_CHECKING:
 #: Default crease angle (degrees): neighbouring faces of one part whose normals differ
 #: by less than this share smoothed vertex normals.
 CREASE_ANGLE = 40.0
-#: Name of the root part when no recipe name is given.
-ROOT_NAME = "model"
 #: Fallback root name: reserved, so no selection can hold it.
 RESERVED_ROOT_NAME = "all"
 #: Normal given to a vertex whose faces all have zero area.
@@ -41,39 +40,6 @@ _FALLBACK_NORMAL = (0.0, 1.0, 0.0)
 #: sRGB colour of the root part; the others step around the hue circle by the golden ratio.
 _ROOT_COLOR = (0.8, 0.8, 0.8)
 _GOLDEN = 0.6180339887498949
-
-
-@dataclass(frozen=True)
-class Parts:
-    """The part tree of a model and the part of every face.
-
-    Part 0 is the root; the others are the named selections in depth-first order
-    of `Model.hierarchy` (siblings in creation order), so a parent always comes
-    before its children.
-
-    Attributes
-    ----------
-    names : (P,) part names; ``names[0]`` is the root's
-    parents : (P,) int64 parent part, -1 for the root
-    face_part : (F,) int64 part of each face
-    face_counts : (P,) int64 faces per part
-    labels : (P,) tuples of the named selections holding at least one face of the
-        part, in creation order (empty for the root)
-    """
-
-    names: tuple[str, ...]
-    parents: np.ndarray
-    face_part: np.ndarray
-    face_counts: np.ndarray
-    labels: tuple[tuple[str, ...], ...]
-
-    @property
-    def num_parts(self) -> int:
-        return len(self.names)
-
-    def children(self, part: int) -> list[int]:
-        """The child parts of ``part``, in order."""
-        return [int(i) for i in np.flatnonzero(self.parents == part)]
 
 
 @dataclass(frozen=True)
@@ -128,66 +94,6 @@ def root_name(model: Model, metadata: Mapping[str, Any] | None = None) -> str:
     recipe = metadata.get("recipe") if metadata else None
     name = recipe if isinstance(recipe, str) and NAME_PATTERN.fullmatch(recipe) else ROOT_NAME
     return RESERVED_ROOT_NAME if name in model.selections else name
-
-
-def assign_parts(model: Model, root: str = ROOT_NAME) -> Parts:
-    """Give each face to its most specific named selection.
-
-    Most specific means deepest in the named hierarchy (`Model.named_parent`);
-    among selections of equal depth the one created last wins, a rule that does
-    not depend on parameter values. Faces in no named selection belong to the
-    root part, named ``root`` (see `root_name`).
-
-    Parameters
-    ----------
-    model : Model
-    root : name of the root part; must not be a selection name
-
-    Returns
-    -------
-    Parts
-    """
-    if root in model.selections:
-        raise ExportError(f"root: {root!r} is already a selection name")
-    order: list[str] = []
-    parent_of: dict[str, str | None] = {}
-
-    def walk(tree: dict[str, dict], parent: str | None) -> None:
-        for name, subtree in tree.items():
-            order.append(name)
-            parent_of[name] = parent
-            walk(subtree, name)
-
-    walk(model.hierarchy(), None)
-    part_of = {name: i + 1 for i, name in enumerate(order)}
-    parents = np.array(
-        [-1] + [0 if parent_of[n] is None else part_of[parent_of[n]] for n in order],
-        dtype=np.int64,
-    )
-    depth = [0] * (len(order) + 1)
-    for i in range(1, len(order) + 1):
-        depth[i] = depth[parents[i]] + 1
-
-    selections = model.selections  # creation order
-    created = {name: i for i, name in enumerate(selections)}
-    masks = {name: sel.face_mask() for name, sel in selections.items()}
-    face_part = np.zeros(model.num_faces, dtype=np.int64)
-    # lowest priority first, so that later writes (deeper, then newer) win
-    for name in sorted(created, key=lambda n: (depth[part_of[n]], created[n])):
-        face_part[masks[name]] = part_of[name]
-
-    num_parts = len(order) + 1
-    touched = {
-        name: np.bincount(face_part[mask], minlength=num_parts) > 0 for name, mask in masks.items()
-    }
-    labels = tuple(tuple(name for name in created if touched[name][p]) for p in range(num_parts))
-    return Parts(
-        names=(root, *order),
-        parents=parents,
-        face_part=face_part,
-        face_counts=np.bincount(face_part, minlength=num_parts),
-        labels=labels,
-    )
 
 
 @dataclass(frozen=True)
