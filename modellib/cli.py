@@ -2,11 +2,12 @@
 
 ``recipes`` lists the registered recipes, ``schema NAME`` prints a recipe's
 parameter JSON schema and ``build NAME --set k=v -o FILE`` writes a model in
-any format of `modellib.export.FORMATS`. Each subcommand is one entry of
-`COMMANDS` (an ``add_arguments`` and a ``run`` function); `main` runs a table
-of them, so a program on top of the library can mount these commands beside its
-own (the ``procmod`` console script of `service.cli` adds ``serve``). Runnable
-as ``python -m modellib``; the library knows nothing of the web service.
+any format of `modellib.export.FORMATS` (``--rig``: the skinned glTF). Each
+subcommand is one entry of `COMMANDS` (an ``add_arguments`` and a ``run``
+function); `main` runs a table of them, so a program on top of the library can
+mount these commands beside its own (the ``procmod`` console script of
+`service.cli` adds ``serve``). Runnable as ``python -m modellib``; the library
+knows nothing of the web service.
 """
 
 from __future__ import annotations
@@ -22,8 +23,8 @@ from typing import Any
 from pydantic import ValidationError
 
 from . import __version__, recipes
-from .errors import ParameterError, ProcModelError
-from .export import FORMATS, export
+from .errors import ExportError, ParameterError, ProcModelError
+from .export import FORMATS, PLAIN_FORMATS, export, rigged
 
 EXIT_OK = 0
 EXIT_FAILED = 1  # the build or the write failed
@@ -94,8 +95,13 @@ def _build_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "-f",
         "--format",
-        choices=list(FORMATS),
+        choices=list(PLAIN_FORMATS),
         help="output format (default: from the output file's extension, else glb)",
+    )
+    parser.add_argument(
+        "--rig",
+        action="store_true",
+        help="add a skeleton in the part tree and skin the mesh to it (glb and gltf)",
     )
     parser.add_argument(
         "-o",
@@ -111,6 +117,11 @@ def _build_run(args: argparse.Namespace) -> int:
     except ValidationError as err:
         raise UsageError(f"invalid parameters for {recipe.name}:\n{err}") from None
     fmt = FORMATS[args.format or _format_of(args.output)]
+    if args.rig:
+        try:
+            fmt = rigged(fmt)
+        except ExportError as err:
+            raise UsageError(f"--rig: {err}") from None
     output = args.output or f"{recipe.name}{fmt.extension}"
     try:
         model = recipe.build(params)
@@ -152,8 +163,10 @@ def _parse_values(values: Sequence[str]) -> dict[str, Any]:
 
 
 def _format_of(output: str | None) -> str:
-    suffix = Path(output).suffix.lower() if output and output != "-" else ""
-    return next((f.name for f in FORMATS.values() if f.extension == suffix), "glb")
+    """The format whose extension ends ``output`` (the longest that does), else glb."""
+    name = output.lower() if output and output != "-" else ""
+    by_length = sorted(FORMATS.values(), key=lambda f: -len(f.extension))
+    return next((f.name for f in by_length if name.endswith(f.extension)), "glb")
 
 
 # ---- shared --------------------------------------------------------------------------

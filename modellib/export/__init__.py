@@ -2,13 +2,17 @@
 
 `FORMATS` is the single place that names a format, its media type, its file
 extension and its writer; the service, the command line and the tests read it.
-Every writer is ``writer(model, *, metadata=None) -> bytes``.
+Every writer is ``writer(model, *, metadata=None) -> bytes``. The rigged glTF
+forms (`modellib.rig`: a skeleton in the part tree and a skinned mesh) are
+formats of their own, ``glb_rig`` and ``gltf_rig``, so that every store and
+cache key that names a format tells them apart; `rigged` finds them.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from functools import partial
 from typing import TYPE_CHECKING, Any
 
 from ..errors import ExportError
@@ -23,12 +27,16 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class Format:
-    """A file format: its name, media type, file extension (with the dot) and writer."""
+    """A file format: its name, media type, file extension (with the dot) and writer.
+
+    ``rig_of`` names the plain format a rigged format is the skinned form of.
+    """
 
     name: str
     media_type: str
     extension: str
     writer: Callable[..., bytes]
+    rig_of: str | None = None
 
 
 FORMATS: dict[str, Format] = {
@@ -40,8 +48,12 @@ FORMATS: dict[str, Format] = {
         Format("stl", "model/stl", ".stl", to_stl),
         Format("ply", "application/ply", ".ply", to_ply),
         Format("usdz", "model/vnd.usdz+zip", ".usdz", to_usdz),
+        Format("glb_rig", "model/gltf-binary", ".rig.glb", partial(to_glb, rig=True), "glb"),
+        Format("gltf_rig", "model/gltf+json", ".rig.gltf", partial(to_gltf, rig=True), "gltf"),
     )
 }
+#: The formats a user chooses from (the rigged ones are reached by `rigged`).
+PLAIN_FORMATS: dict[str, Format] = {n: f for n, f in FORMATS.items() if f.rig_of is None}
 
 
 def get_format(format: str | Format) -> Format:
@@ -51,6 +63,18 @@ def get_format(format: str | Format) -> Format:
     found = FORMATS.get(format) if isinstance(format, str) else None
     if found is None:
         raise ExportError(f"format: unknown format {format!r}; choose one of {', '.join(FORMATS)}")
+    return found
+
+
+def rigged(format: str | Format) -> Format:
+    """The rigged form of ``format`` (itself if rigged); `ExportError` if it has none."""
+    fmt = get_format(format)
+    if fmt.rig_of is not None:
+        return fmt
+    found = next((f for f in FORMATS.values() if f.rig_of == fmt.name), None)
+    if found is None:
+        choices = ", ".join(f.rig_of for f in FORMATS.values() if f.rig_of)
+        raise ExportError(f"rig: the {fmt.name} format has no skin; choose one of {choices}")
     return found
 
 
@@ -64,12 +88,14 @@ def export(
 __all__ = [
     "CREASE_ANGLE",
     "FORMATS",
+    "PLAIN_FORMATS",
     "Format",
     "PartMeshes",
     "Parts",
     "assign_parts",
     "export",
     "get_format",
+    "rigged",
     "split_parts",
     "to_glb",
     "to_gltf",

@@ -29,6 +29,7 @@ import numpy as np
 import pygltflib as gl
 
 from .._version import __version__
+from ..rig import Rig, build_rig
 from .parts import CREASE_ANGLE, PartMeshes, Parts, export_parts, part_material
 
 if TYPE_CHECKING:
@@ -49,7 +50,11 @@ _INDEX_TYPES = (
 
 
 def to_glb(
-    model: Model, *, metadata: Mapping[str, Any] | None = None, crease_angle: float = CREASE_ANGLE
+    model: Model,
+    *,
+    metadata: Mapping[str, Any] | None = None,
+    crease_angle: float = CREASE_ANGLE,
+    rig: bool = False,
 ) -> bytes:
     """The model as a binary glTF (GLB) file.
 
@@ -60,12 +65,14 @@ def to_glb(
         ``{"recipe", "recipe_version", "params", "key"}``; its ``recipe`` names the
         root node (default ``"model"``)
     crease_angle : degrees; faces of a part meeting at a smaller angle share normals
+    rig : write the skinned form (`modellib.rig`): the part nodes are the joints
+        of a skin, and one skinned mesh at the scene root holds a primitive per part
 
     Returns
     -------
     bytes: a 12-byte header, a JSON chunk and a BIN chunk, each 4-byte aligned.
     """
-    document, blob = _document(model, metadata, crease_angle)
+    document, blob = _document(model, metadata, crease_angle, rig)
     text = _json(document)
     text += b" " * (-len(text) % _ALIGN)
     total = 12 + 8 + len(text) + 8 + len(blob)
@@ -81,13 +88,17 @@ def to_glb(
 
 
 def to_gltf(
-    model: Model, *, metadata: Mapping[str, Any] | None = None, crease_angle: float = CREASE_ANGLE
+    model: Model,
+    *,
+    metadata: Mapping[str, Any] | None = None,
+    crease_angle: float = CREASE_ANGLE,
+    rig: bool = False,
 ) -> bytes:
     """The model as a JSON glTF file (UTF-8) with its buffer embedded as a base64 data URI.
 
     Same document as `to_glb`; see there for the parameters.
     """
-    document, blob = _document(model, metadata, crease_angle)
+    document, blob = _document(model, metadata, crease_angle, rig)
     uri = "data:application/octet-stream;base64," + base64.b64encode(memoryview(blob)).decode()
     document["buffers"][0]["uri"] = uri
     return _json(document)
@@ -98,22 +109,34 @@ def _json(document: dict[str, Any]) -> bytes:
 
 
 def _document(
-    model: Model, metadata: Mapping[str, Any] | None, crease_angle: float
+    model: Model, metadata: Mapping[str, Any] | None, crease_angle: float, rig: bool = False
 ) -> tuple[dict[str, Any], np.ndarray]:
     """The glTF JSON document (as a dict) and its binary buffer (uint8, 4-byte padded)."""
     extras, parts, meshes = export_parts(model, metadata, crease_angle)
-    gltf, blob = _build(parts, meshes)
+    if rig:
+        gltf, blob = _build_skinned(parts, meshes, build_rig(model, parts.names[0]))
+    else:
+        gltf, blob = _build(parts, meshes)
     document = json.loads(gltf.gltf_to_json(separators=(",", ":"), indent=None))
     # extras go in after pygltflib's serialisation, which drops empty lists and dicts
     if extras is not None:
         document["asset"]["extras"] = extras
-    for part, node in enumerate(document["nodes"]):
-        node["extras"] = {
-            "name": parts.names[part],
-            "labels": list(parts.labels[part]),
-            "faces": int(parts.face_counts[part]),
-        }
+    for part in range(parts.num_parts):
+        document["nodes"][part]["extras"] = _part_extras(parts, part)
+    if rig:
+        primitives = document["meshes"][0]["primitives"]
+        for primitive, part in zip(primitives, np.flatnonzero(parts.face_counts), strict=True):
+            primitive["extras"] = _part_extras(parts, int(part))
     return document, blob
+
+
+def _part_extras(parts: Parts, part: int) -> dict[str, Any]:
+    """What a part's node (and its primitive in the skinned form) carries as extras."""
+    return {
+        "name": parts.names[part],
+        "labels": list(parts.labels[part]),
+        "faces": int(parts.face_counts[part]),
+    }
 
 
 def _build(parts: Parts, meshes: PartMeshes) -> tuple[gl.GLTF2, np.ndarray]:
@@ -200,6 +223,101 @@ def _build(parts: Parts, meshes: PartMeshes) -> tuple[gl.GLTF2, np.ndarray]:
         gltf.nodes.append(node)
     gltf.buffers.append(gl.Buffer(byteLength=len(blob)))
     return gltf, blob
+
+
+def _build_skinned(parts: Parts, meshes: PartMeshes, rig: Rig) -> tuple[gl.GLTF2, np.ndarray]:
+    """The skinned document (without extras): joint nodes in the part tree and one mesh.
+
+    Node ``p`` is part ``p``'s joint, translated from its parent's joint (the root
+    from the origin); node ``P`` holds the skinned mesh, at the scene root with no
+    transform. The mesh has one primitive per part with faces, all sharing one
+    vertex buffer. Buffer layout: positions, normals, ``JOINTS_0`` (unsigned bytes
+    up to 256 joints, else shorts), ``WEIGHTS_0`` (float32), the inverse bind
+    matrices (translations by minus each joint), then each part's indices.
+    """
+    n, num = len(meshes.positions), parts.num_parts
+    counts = np.diff(meshes.triangle_offsets)
+    joint_dtype, joint_component = (
+        (np.uint8, gl.UNSIGNED_BYTE) if num <= 256 else (np.uint16, gl.UNSIGNED_SHORT)
+    )
+    dtype, component = _index_type(n)
+    sizes = [12 * n, 12 * n, 4 * np.dtype(joint_dtype).itemsize * n, 16 * n, 64 * num]
+    sizes += [_padded(3 * int(t) * np.dtype(dtype).itemsize) for t in counts]
+    starts = np.concatenate([[0], np.cumsum(sizes)]).tolist()
+    blob = np.zeros(starts[-1], dtype=np.uint8)
+    arrays = [
+        (meshes.positions, np.float32),
+        (meshes.normals, np.float32),
+        (rig.indices[meshes.source_vertex], joint_dtype),
+        (rig.weights[meshes.source_vertex], np.float32),
+        (_inverse_binds(rig.joints), np.float32),
+    ]
+    for (values, kind), start, size in zip(arrays, starts, sizes, strict=False):
+        blob[start : start + size].view(kind).reshape(values.shape)[:] = values
+    positions = arrays[0][0].astype(np.float32)
+    gltf = gl.GLTF2(
+        asset=gl.Asset(version="2.0", generator=f"procmod {__version__}"),
+        scene=0,
+        scenes=[gl.Scene(nodes=[0, num])],
+        bufferViews=[
+            *(_view(starts[k], sizes[k], gl.ARRAY_BUFFER) for k in range(4)),
+            gl.BufferView(buffer=0, byteOffset=starts[4], byteLength=sizes[4]),
+        ],
+        accessors=[
+            gl.Accessor(
+                bufferView=0, componentType=gl.FLOAT, count=n, type=gl.VEC3,
+                min=[float(positions[:, k].min()) for k in range(3)],
+                max=[float(positions[:, k].max()) for k in range(3)],
+            ),
+            gl.Accessor(bufferView=1, componentType=gl.FLOAT, count=n, type=gl.VEC3),
+            gl.Accessor(bufferView=2, componentType=joint_component, count=n, type=gl.VEC4),
+            gl.Accessor(bufferView=3, componentType=gl.FLOAT, count=n, type=gl.VEC4),
+            gl.Accessor(bufferView=4, componentType=gl.FLOAT, count=num, type=gl.MAT4),
+        ],
+        skins=[gl.Skin(name=parts.names[0], joints=list(range(num)), inverseBindMatrices=4,
+                       skeleton=0)],
+    )  # fmt: skip
+    attributes = gl.Attributes(POSITION=0, NORMAL=1, JOINTS_0=2, WEIGHTS_0=3)
+    primitives = []
+    for p in np.flatnonzero(counts).tolist():
+        t0, t1 = int(meshes.triangle_offsets[p]), int(meshes.triangle_offsets[p + 1])
+        start = starts[5 + p]
+        out = blob[start : start + 3 * (t1 - t0) * np.dtype(dtype).itemsize]
+        out.view(dtype).reshape(-1, 3)[:] = meshes.triangles[t0:t1]
+        gltf.bufferViews.append(_view(start, len(out), gl.ELEMENT_ARRAY_BUFFER))
+        gltf.accessors.append(
+            gl.Accessor(
+                bufferView=len(gltf.bufferViews) - 1,
+                componentType=component,
+                count=3 * (t1 - t0),
+                type=gl.SCALAR,
+            )
+        )
+        gltf.materials.append(_material(parts.names[p], p))
+        primitives.append(
+            gl.Primitive(
+                attributes=attributes,
+                indices=len(gltf.accessors) - 1,
+                material=len(gltf.materials) - 1,
+                mode=gl.TRIANGLES,
+            )
+        )
+    gltf.meshes.append(gl.Mesh(name=parts.names[0], primitives=primitives))
+    local = rig.joints - np.where(rig.parents[:, None] >= 0, rig.joints[rig.parents], 0.0)
+    gltf.nodes = [
+        gl.Node(name=parts.names[p], children=parts.children(p), translation=local[p].tolist())
+        for p in range(num)
+    ]
+    gltf.nodes.append(gl.Node(name=f"{parts.names[0]}_skin", mesh=0, skin=0))
+    gltf.buffers.append(gl.Buffer(byteLength=len(blob)))
+    return gltf, blob
+
+
+def _inverse_binds(joints: np.ndarray) -> np.ndarray:
+    """Column-major inverse bind matrices (J, 16): translations by ``-joints`` (J, 3)."""
+    out = np.tile(np.eye(4).ravel(), (len(joints), 1))
+    out[:, 12:15] = -joints
+    return out
 
 
 def _index_type(num_vertices: int) -> tuple[type, int]:

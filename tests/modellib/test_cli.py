@@ -73,7 +73,8 @@ def test_build_writes_a_glb_with_the_set_values(tmp_path, capsys, name):
 def test_format_flag_and_extension(tmp_path, monkeypatch, fmt):
     name = NAMES[0]
     monkeypatch.chdir(tmp_path)
-    assert cli.main(["build", name, "-f", fmt]) == 0  # default name from the recipe
+    flags = ["-f", fmt] if FORMATS[fmt].rig_of is None else ["-f", FORMATS[fmt].rig_of, "--rig"]
+    assert cli.main(["build", name, *flags]) == 0  # default name from the recipe
     written = tmp_path / f"{name}{FORMATS[fmt].extension}"
     model = recipes.build(name)
     recipe = recipes.get(name)

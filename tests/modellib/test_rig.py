@@ -87,7 +87,8 @@ def test_a_model_without_selections_has_one_root_joint():
 
 
 def test_top_weights_keep_four_and_sum_to_one_exactly():
-    w = np.array([[0.5, 0.3, 0.2, 0.0, 0.0], [0.1, 0.1, 0.1, 0.1, 0.6], [1 / 3, 1 / 3, 1 / 3, 0, 0]])
+    third = 1 / 3
+    w = np.array([[0.5, 0.3, 0.2, 0, 0], [0.1, 0.1, 0.1, 0.1, 0.6], [third, third, third, 0, 0]])
     idx, val = top_weights(w)
     assert idx[1, 0] == 4 and val[1, 0] > val[1, 1]
     np.testing.assert_array_equal(val.sum(axis=1), 1.0)

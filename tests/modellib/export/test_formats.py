@@ -10,7 +10,7 @@ import trimesh
 
 from modellib import recipes
 from modellib.errors import ExportError
-from modellib.export import FORMATS, Format, assign_parts, export, to_glb
+from modellib.export import FORMATS, PLAIN_FORMATS, Format, assign_parts, export, rigged, to_glb
 
 EXPECTED = {
     "glb": ("model/gltf-binary", ".glb"),
@@ -19,6 +19,8 @@ EXPECTED = {
     "stl": ("model/stl", ".stl"),
     "ply": ("application/ply", ".ply"),
     "usdz": ("model/vnd.usdz+zip", ".usdz"),
+    "glb_rig": ("model/gltf-binary", ".rig.glb"),
+    "gltf_rig": ("model/gltf+json", ".rig.gltf"),
 }
 
 
@@ -35,6 +37,15 @@ def test_export_dispatches_by_name_and_by_format(figure, name):
     assert export(figure, FORMATS[name], metadata=meta) == by_name
     assert export(figure, name, metadata=meta) == by_name  # deterministic
     assert len(by_name) > 0
+
+
+def test_rigged_forms_of_the_gltf_formats():
+    assert rigged("glb") is FORMATS["glb_rig"] and rigged("gltf") is FORMATS["gltf_rig"]
+    assert rigged(FORMATS["glb_rig"]) is FORMATS["glb_rig"]
+    assert set(PLAIN_FORMATS) == {n for n, f in FORMATS.items() if f.rig_of is None}
+    for plain in ("obj", "stl", "ply", "usdz"):
+        with pytest.raises(ExportError, match=r"rig: the \w+ format has no skin"):
+            rigged(plain)
 
 
 def test_glb_writer_is_to_glb(figure):

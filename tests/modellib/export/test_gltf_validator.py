@@ -75,6 +75,7 @@ def test_every_file_validates_clean(tmp_path, make_figure):
     figure = make_figure()
     files["figure.glb"] = to_glb(figure, metadata={"recipe": "figure", "params": {}})
     files["figure.gltf"] = to_gltf(figure)
+    files["figure.rig.gltf"] = to_gltf(figure, rig=True)
     big = Model.box(cells=(185, 185, 1))  # one part over 65 535 vertices: 32-bit indices
     files["big.glb"] = to_glb(big)
     smooth = Model.box(cells=(2, 2, 2))
@@ -96,6 +97,7 @@ def test_every_file_validates_clean(tmp_path, make_figure):
                 "key": f"{i:032x}",
             }
             files[f"{name}-{i}.glb"] = to_glb(model, metadata=meta)
+            files[f"{name}-{i}.rig.glb"] = to_glb(model, metadata=meta, rig=True)
     paths = []
     for fname, data in files.items():
         (tmp_path / fname).write_bytes(data)
@@ -111,7 +113,7 @@ def test_every_file_validates_clean(tmp_path, make_figure):
     }
     assert not dirty, json.dumps(dirty, indent=1)[:4000]
     assert report["ok"]
-    assert all(f"{name}-0.glb" in files for name in recipes.names())
+    assert all(f"{name}-0.rig.glb" in files for name in recipes.names())
 
 
 def test_validator_script_reports_a_broken_file(tmp_path, make_figure):
