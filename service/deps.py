@@ -1,4 +1,4 @@
-"""What the routes take from a request: the service object and the ``?format=`` choice.
+"""What the routes take from a request: the service object, ``?format=`` and ``?rig=``.
 
 The build and model routes are on the cache-hit path, so they use no ``Depends``:
 each sub-dependency costs FastAPI a recursive solve per request (measured in
@@ -6,24 +6,33 @@ each sub-dependency costs FastAPI a recursive solve per request (measured in
 plain query parameter, typed by `ModelFormat`: one enum, made from
 `modellib.export.FORMATS`, that every build route shares (one schema in the
 OpenAPI document, one type in a generated client). A value outside it is a 422
-whose ``loc`` is ``["query", "format"]``.
+whose ``loc`` is ``["query", "format"]``. ``?rig=true`` asks for the format's
+rigged form (`modellib.export.rigged`), a format of its own with its own key,
+ETag and content address; for a format without one it is a 422 at
+``["query", "rig"]``.
 """
 
 from enum import StrEnum
 from typing import Annotated
 
 from fastapi import Query, Request
+from fastapi.exceptions import RequestValidationError
 
-from modellib.export import FORMATS, Format
+from modellib.errors import ExportError
+from modellib.export import PLAIN_FORMATS, Format, rigged
 
 from .responses import ModelService
 
-ModelFormat = StrEnum("ModelFormat", {name: name for name in FORMATS})
+ModelFormat = StrEnum("ModelFormat", {name: name for name in PLAIN_FORMATS})
 ModelFormat.__doc__ = "The encoding of a model: " + ", ".join(
-    f"{name} ({fmt.media_type})" for name, fmt in FORMATS.items()
+    f"{name} ({fmt.media_type})" for name, fmt in PLAIN_FORMATS.items()
 )
 
 FormatQuery = Annotated[ModelFormat, Query(description="encoding of the model")]
+RigQuery = Annotated[
+    bool,
+    Query(description="add a skeleton in the part tree and skin the mesh to it (glb, gltf)"),
+]
 
 
 def service(request: Request) -> ModelService:
@@ -36,6 +45,14 @@ def client_address(request: Request) -> str:
     return request.client.host if request.client is not None else "unknown"
 
 
-def resolve_format(name: ModelFormat) -> Format:
-    """The `Format` that ``?format=`` names."""
-    return FORMATS[name.value]
+def resolve_format(name: ModelFormat, rig: bool = False) -> Format:
+    """The `Format` that ``?format=`` names, in its rigged form with ``?rig=true``."""
+    fmt = PLAIN_FORMATS[name.value]
+    if not rig:
+        return fmt
+    try:
+        return rigged(fmt)
+    except ExportError as err:
+        raise RequestValidationError(
+            [{"type": "value_error", "loc": ("query", "rig"), "msg": str(err), "input": True}]
+        ) from None

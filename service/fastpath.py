@@ -19,7 +19,7 @@ from urllib.parse import parse_qs
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from modellib.export import FORMATS
+from modellib.export import FORMATS, PLAIN_FORMATS
 from modellib.recipes import Recipe, canonical_params, model_key
 
 from .responses import (
@@ -36,6 +36,7 @@ _RECIPES = "/api/recipes/"
 _BUILD = "/model"
 _MEMO_ENTRIES = 1024  # (recipe, raw body) -> key; viewers resend identical bodies
 _MEMO_BODY_BYTES = 2048  # bodies larger than this are not memoised
+_RIGGED = {f.rig_of: f for f in FORMATS.values() if f.rig_of is not None}
 
 
 def _header(scope: Scope, name: bytes) -> bytes | None:
@@ -80,7 +81,7 @@ class CacheHitMiddleware:
         await self.app(scope, receive, send)
 
     def _stored(self, scope: Scope, name: str) -> BytesResponse | None:
-        key, _, ext = name.rpartition(".")
+        key, _, ext = name.partition(".")  # keys have no dot, extensions may (rig.glb)
         fmt = BY_EXTENSION.get(ext)
         if fmt is None or not self.service.knows(key, fmt):
             return None  # the route answers 404
@@ -90,7 +91,10 @@ class CacheHitMiddleware:
         raw_query = scope["query_string"].decode("latin-1")
         query = parse_qs(raw_query, keep_blank_values=True) if raw_query else {}
         names = query.pop("format", ["glb"])
-        fmt = FORMATS.get(names[0]) if len(names) == 1 and not query else None
+        rigs = query.pop("rig", ["false"])
+        fmt = PLAIN_FORMATS.get(names[0]) if len(names) == 1 and not query else None
+        if fmt is not None and rigs != ["false"]:  # other spellings: the route parses them
+            fmt = _RIGGED.get(fmt.name) if rigs == ["true"] else None
         key = None if fmt is None else self._key(recipe, body)
         if key is None:
             return None

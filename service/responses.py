@@ -48,9 +48,10 @@ BY_EXTENSION = {extension(fmt): fmt for fmt in export.FORMATS.values()}
 def representation(key: str, fmt: export.Format) -> str:
     """The name of one representation of a result: ``<key>.<ext>``.
 
-    Everything that changes the bytes beside the parameters (today the format;
-    later any output option, such as a rig) is part of this name, so the
-    content address and the ETag, both made from it, differ with the bytes.
+    Everything that changes the bytes beside the parameters (the format, whose
+    rigged forms have extensions of their own such as ``rig.glb``) is part of
+    this name, so the content address and the ETag, both made from it, differ
+    with the bytes.
     """
     return f"{key}.{extension(fmt)}"
 

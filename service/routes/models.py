@@ -54,6 +54,7 @@ async def get_model_source(key: Key, request: Request) -> ModelSource:
 
 async def _model(key: str, ext: str, request: Request) -> Response:
     models = service(request)
+    key, _, ext = f"{key}.{ext}".partition(".")  # keys have no dot, extensions may (rig.glb)
     fmt = BY_EXTENSION.get(ext)
     found = None if fmt is None else await models.find(key)
     if found is None:

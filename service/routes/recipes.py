@@ -20,7 +20,7 @@ from modellib.recipes import (
     model_key,
 )
 
-from ..deps import FormatQuery, ModelFormat, client_address, resolve_format, service
+from ..deps import FormatQuery, ModelFormat, RigQuery, client_address, resolve_format, service
 from ..errors import ERRORS, Error
 from ..responses import MODEL_RESPONSES
 
@@ -84,8 +84,9 @@ def _build_endpoint(recipe: Recipe):
         request: Request,
         params: Annotated[Params, Body(description=f"{recipe.title} parameters")] = None,
         format: FormatQuery = ModelFormat.glb,
+        rig: RigQuery = False,
     ) -> Response:
-        fmt = resolve_format(format)
+        fmt = resolve_format(format, rig)
         canonical = canonical_params(params if params is not None else recipe.Params())
         return await service(request).respond(
             recipe,

@@ -18,6 +18,12 @@ from service.builds import Built, export_model, freeze, thaw
 FORMATS = list(export.FORMATS)
 
 
+def query(fmt: str) -> dict:
+    """The build query asking for ``fmt``: a rigged format is its plain one with ``rig``."""
+    plain = export.FORMATS[fmt].rig_of
+    return {"format": fmt} if plain is None else {"format": plain, "rig": "true"}
+
+
 def builds(service) -> float:
     return metric(service.metrics(), "procmod_builds_total")
 
@@ -37,7 +43,7 @@ def test_one_build_serves_every_format(server):
         other = httpx.post(
             f"{service.base}/api/recipes/human/model",
             json={"height": 1.7},
-            params={"format": fmt},
+            params=query(fmt),
             timeout=60,
         )
         assert other.content == reply.content

@@ -15,7 +15,7 @@ import trimesh
 from pxr import Usd, UsdGeom
 
 from modellib import recipes
-from modellib.export import FORMATS
+from modellib.export import FORMATS, PLAIN_FORMATS
 from modellib.export.usd import usdz_problems
 from modellib.recipes import canonical_params, model_key
 
@@ -185,7 +185,8 @@ async def test_each_format_has_its_media_type_and_geometry(
     client: httpx.AsyncClient, name: str, tmp_path
 ):
     fmt = FORMATS[name]
-    response = await client.post("/api/recipes/crate/model", params={"format": name}, json={})
+    query = {"format": name} if fmt.rig_of is None else {"format": fmt.rig_of, "rig": "true"}
+    response = await client.post("/api/recipes/crate/model", params=query, json={})
     assert response.status_code == 200
     assert response.headers["content-type"].split(";")[0] == fmt.media_type
     ext = fmt.extension.lstrip(".")
@@ -197,7 +198,8 @@ async def test_each_format_has_its_media_type_and_geometry(
         assert usdz_triangles(response.content, tmp_path) == triangles
         assert [p for p in usdz_problems(response.content) if p[0] == "error"] == []
     else:
-        loaded = trimesh.load(io.BytesIO(response.content), file_type=ext, force="mesh")
+        kind = ext.rpartition(".")[2]
+        loaded = trimesh.load(io.BytesIO(response.content), file_type=kind, force="mesh")
         assert len(loaded.faces) == triangles
 
 
@@ -235,6 +237,52 @@ async def test_each_format_has_its_own_etag(client: httpx.AsyncClient):
             headers={"If-None-Match": as_obj.headers["etag"]},
         )
         assert again.status_code == 304 and again.headers["etag"] == as_obj.headers["etag"]
+
+
+async def test_a_rigged_model_has_its_own_key_etag_and_content_address(
+    client: httpx.AsyncClient,
+):
+    plain = await client.post("/api/recipes/crate/model", json={"cells": 3})
+    key = plain.headers["content-location"].removeprefix("/api/models/").removesuffix(".glb")
+    tag = {"If-None-Match": plain.headers["etag"]}
+    rigged = await client.post("/api/recipes/crate/model?rig=true", json={"cells": 3}, headers=tag)
+    assert rigged.status_code == 200 and rigged.content != plain.content
+    assert rigged.headers["etag"] == f'"{key}.rig.glb"'
+    assert rigged.headers["content-location"] == f"/api/models/{key}.rig.glb"
+    doc = glb_json(rigged.content)
+    (skin,) = doc["skins"]
+    assert skin["joints"] == list(range(len(doc["nodes"]) - 1))
+    assert doc["nodes"][doc["scenes"][0]["nodes"][1]]["skin"] == 0
+    for url, method in (
+        (f"/api/models/{key}.rig.glb", "GET"),
+        ("/api/recipes/crate/model?rig=true", "POST"),
+    ):
+        again = await client.request(
+            method,
+            url,
+            json={"cells": 3} if method == "POST" else None,
+            headers={"If-None-Match": rigged.headers["etag"]},
+        )
+        assert again.status_code == 304 and again.headers["etag"] == rigged.headers["etag"]
+        fresh = await client.request(method, url, json={"cells": 3} if method == "POST" else None)
+        assert fresh.status_code == 200 and fresh.content == rigged.content
+        assert fresh.headers["x-cache"] == "hit"
+    off = await client.post("/api/recipes/crate/model?rig=false", json={"cells": 3})
+    assert off.content == plain.content and off.headers["etag"] == plain.headers["etag"]
+    gltf = await client.post("/api/recipes/crate/model?format=gltf&rig=1", json={"cells": 3})
+    assert gltf.status_code == 200 and gltf.headers["etag"] == f'"{key}.rig.gltf"'
+    assert json.loads(gltf.content)["skins"][0]["joints"] == skin["joints"]
+
+
+async def test_rig_for_a_format_without_a_skin_is_422_naming_rig(client: httpx.AsyncClient):
+    response = await client.post("/api/recipes/crate/model?format=obj&rig=true", json={})
+    assert response.status_code == 422
+    (error,) = response.json()["detail"]
+    assert error["loc"] == ["query", "rig"] and "obj" in error["msg"]
+    bad = await client.post("/api/recipes/crate/model?rig=maybe", json={})
+    assert bad.status_code == 422 and bad.json()["detail"][0]["loc"] == ["query", "rig"]
+    unknown = await client.post("/api/recipes/crate/model?format=glb_rig", json={})
+    assert unknown.status_code == 422 and unknown.json()["detail"][0]["loc"] == ["query", "format"]
 
 
 async def test_head_on_a_model_url_has_the_get_headers_and_no_body(make_client):
@@ -456,7 +504,9 @@ async def test_openapi_lists_a_typed_body_per_recipe(client: httpx.AsyncClient):
         assert_binary_content(operation["responses"]["200"]["content"])
         (fmt_param,) = [p for p in operation["parameters"] if p["name"] == "format"]
         assert fmt_param["schema"]["$ref"] == "#/components/schemas/ModelFormat"
-    assert schemas["ModelFormat"]["enum"] == list(FORMATS)
+        (rig_param,) = [p for p in operation["parameters"] if p["name"] == "rig"]
+        assert (rig_param["schema"]["type"], rig_param["schema"]["default"]) == ("boolean", False)
+    assert schemas["ModelFormat"]["enum"] == list(PLAIN_FORMATS)
     assert_binary_content(
         document["paths"]["/api/models/{key}.{ext}"]["get"]["responses"]["200"]["content"]
     )

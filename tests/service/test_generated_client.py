@@ -26,7 +26,7 @@ import pytest
 import uvicorn
 
 from modellib import recipes
-from modellib.export import FORMATS
+from modellib.export import PLAIN_FORMATS
 from service.app import create_app
 from service.config import Settings
 from service.routes.recipes import body_model
@@ -122,7 +122,7 @@ def test_every_recipe_builds_through_the_generated_client(client_package, live_s
 
 def test_one_format_enum_is_shared_by_every_build_method(client_package):
     models = importlib.import_module(f"{client_package.__name__}.models")
-    assert sorted(f.value for f in models.ModelFormat) == sorted(FORMATS)
+    assert sorted(f.value for f in models.ModelFormat) == sorted(PLAIN_FORMATS)
     copies = [name for name in dir(models) if name.startswith("Build") and name.endswith("Format")]
     assert copies == []
 
