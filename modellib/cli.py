@@ -2,12 +2,13 @@
 
 ``recipes`` lists the registered recipes, ``schema NAME`` prints a recipe's
 parameter JSON schema and ``build NAME --set k=v -o FILE`` writes a model in
-any format of `modellib.export.FORMATS` (``--rig``: the skinned glTF). Each
-subcommand is one entry of `COMMANDS` (an ``add_arguments`` and a ``run``
-function); `main` runs a table of them, so a program on top of the library can
-mount these commands beside its own (the ``procmod`` console script of
-`service.cli` adds ``serve``). Runnable as ``python -m modellib``; the library
-knows nothing of the web service.
+any format of `modellib.export.FORMATS` (``--rig``: the skinned glTF;
+``--animation walk``: with a walk cycle). Each subcommand is one entry of
+`COMMANDS` (an ``add_arguments`` and a ``run`` function); `main` runs a table
+of them, so a program on top of the library can mount these commands beside
+its own (the ``procmod`` console script of `service.cli` adds ``serve``).
+Runnable as ``python -m modellib``; the library knows nothing of the web
+service.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from pydantic import ValidationError
 
 from . import __version__, recipes
 from .errors import ExportError, ParameterError, ProcModelError
-from .export import FORMATS, PLAIN_FORMATS, export, rigged
+from .export import ANIMATIONS, FORMATS, PLAIN_FORMATS, export, rigged
 
 EXIT_OK = 0
 EXIT_FAILED = 1  # the build or the write failed
@@ -104,6 +105,11 @@ def _build_arguments(parser: argparse.ArgumentParser) -> None:
         help="add a skeleton in the part tree and skin the mesh to it (glb and gltf)",
     )
     parser.add_argument(
+        "--animation",
+        choices=sorted(ANIMATIONS),
+        help="add a looping animation of the skeleton (implies --rig)",
+    )
+    parser.add_argument(
         "-o",
         "--output",
         help="output file, '-' for stdout (default: RECIPE.EXT in the current directory)",
@@ -117,9 +123,9 @@ def _build_run(args: argparse.Namespace) -> int:
     except ValidationError as err:
         raise UsageError(f"invalid parameters for {recipe.name}:\n{err}") from None
     fmt = FORMATS[args.format or _format_of(args.output)]
-    if args.rig:
+    if args.rig or args.animation:
         try:
-            fmt = rigged(fmt)
+            fmt = rigged(fmt, args.animation)
         except ExportError as err:
             raise UsageError(f"--rig: {err}") from None
     output = args.output or f"{recipe.name}{fmt.extension}"

@@ -227,8 +227,9 @@ def place_joints(
     wall = first_hits(centre[side], -directions[side], 2.0 * radii[side], vertices, tri)
     centre[side] -= np.minimum(radii[side], wall / 2.0)[:, None] * directions[side]
     centre[~has_loop] = centroids[~has_loop]
-    _, hits = ray_hits(centre, np.tile(_ODD, (num, 1)), np.full(num, np.inf), vertices, tri)
-    out = np.flatnonzero(np.bincount(hits, minlength=num) % 2 == 0)  # rare
+    out = np.flatnonzero(~inside(centre, vertices, tri))  # rare
+    if not len(out):
+        return centre, radii
     near = np.empty(len(out), dtype=np.int64)
     middle = (vertices[tri[:, 0]] + vertices[tri[:, 1]] + vertices[tri[:, 2]]) / 3.0
     for i, j in enumerate(out):  # the part's (or, for a part without faces, any) triangle
@@ -242,6 +243,58 @@ def place_joints(
 
 #: A ray direction along no axis or diagonal, for inside tests by crossing parity.
 _ODD = np.array([0.5377, 0.8414, 0.0532]) / np.linalg.norm([0.5377, 0.8414, 0.0532])
+
+
+def inside(points: np.ndarray, vertices: np.ndarray, tri: np.ndarray) -> np.ndarray:
+    """(P,) bool: an odd number of triangles crossed by the ray from each point along `_ODD`.
+
+    For a closed mesh that is "inside". Points and triangles are projected onto
+    the plane across `_ODD` and the triangles' projected bounds binned in a grid
+    (cells grown from the median triangle's extent until the bins hold at most 4
+    entries per triangle), so each point tests only the triangles of its cell.
+    """
+    u = _unit(np.cross(_ODD, [1.0, 0.0, 0.0])[None])[0]
+    basis = np.stack([u, np.cross(_ODD, u), _ODD], axis=1)  # plane (0, 1), depth (2)
+    corner = (vertices @ basis)[tri]  # (T, 3, 3)
+    at = points @ basis
+    lo, hi = corner[:, :, :2].min(axis=1), corner[:, :, :2].max(axis=1)
+    origin = lo.min(axis=0) if len(tri) else np.zeros(2)
+    cell = max(float(np.median(np.max(hi - lo, axis=1))) if len(tri) else 1.0, 1e-12)
+    while True:  # a few rounds at most
+        first = np.floor((lo - origin) / cell).astype(np.int64)
+        span = np.floor((hi - origin) / cell).astype(np.int64) - first + 1
+        count = span[:, 0] * span[:, 1]
+        if count.sum() <= 4 * len(tri) + 64:
+            break
+        cell *= 2.0
+    rows = int(first[:, 1].max() + span[:, 1].max()) + 1 if len(tri) else 1
+    owner = np.repeat(np.arange(len(tri)), count)
+    k = np.arange(len(owner)) - np.repeat(np.cumsum(count) - count, count)
+    cx, cy = first[owner, 0] + k // span[owner, 1], first[owner, 1] + k % span[owner, 1]
+    order = np.argsort(cx * rows + cy, kind="stable")
+    keys, owner = (cx * rows + cy)[order], owner[order]
+    mine = np.floor((at[:, :2] - origin) / cell).astype(np.int64)
+    valid = (mine >= 0).all(axis=1) & (mine[:, 1] < rows)
+    key = np.where(valid, mine[:, 0] * rows + mine[:, 1], -1)
+    start = np.searchsorted(keys, key, "left")
+    size = np.where(valid, np.searchsorted(keys, key, "right") - start, 0)
+    point = np.repeat(np.arange(len(points)), size)
+    t = owner[
+        np.repeat(start, size) + np.arange(len(point)) - np.repeat(np.cumsum(size) - size, size)
+    ]
+    a, b, c = corner[t, 0], corner[t, 1], corner[t, 2]
+    x = at[point]
+    twice = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    share = [
+        (q[:, 0] - x[:, 0]) * (r[:, 1] - x[:, 1]) - (q[:, 1] - x[:, 1]) * (r[:, 0] - x[:, 0])
+        for q, r in ((b, c), (c, a), (a, b))
+    ]
+    scale = np.where(twice == 0.0, 0.0, 1.0 / np.where(twice == 0.0, 1.0, twice))
+    bary = [w * scale for w in share]
+    hit = (twice != 0.0) & (bary[0] >= 0) & (bary[1] >= 0) & (bary[2] >= 0)
+    depth = bary[0] * a[:, 2] + bary[1] * b[:, 2] + bary[2] * c[:, 2]
+    hit &= depth > x[:, 2]
+    return np.bincount(point[hit], minlength=len(points)) % 2 == 1
 
 
 def first_hits(
@@ -513,3 +566,105 @@ def top_weights(weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     order = np.lexsort((idx, -units), axis=1)
     units, idx = np.take_along_axis(units, order, 1), np.take_along_axis(idx, order, 1)
     return np.where(units > 0, idx, 0), units / QUANTUM
+
+
+@dataclass(frozen=True)
+class Clip:
+    """A looping animation of joint rotations in the joints' bind frames.
+
+    Attributes
+    ----------
+    name : str
+    times : (K,) float64 key times in seconds, 0 to the period, the last key equal to the first
+    joints : (C,) int64 the animated joints, one channel each
+    rotations : (C, K, 4) float64 unit quaternions (x, y, z, w), all with w > 0
+    """
+
+    name: str
+    times: np.ndarray
+    joints: np.ndarray
+    rotations: np.ndarray
+
+
+#: The forward direction of every recipe (the human faces +z).
+FORWARD = np.array([0.0, 0.0, 1.0])
+
+
+def walk(
+    rig: Rig,
+    period: float = 1.0,
+    keys: int = 16,
+    leg_swing: float = 30.0,
+    arm_swing: float = 20.0,
+) -> Clip:
+    """A walk cycle: the legs and arms at the top of the part tree swing, θ = A sin(2πt/T + φ).
+
+    The limbs are the joints two levels below the root whose name has a ``leg`` or
+    ``arm`` word (``left_leg``, ``leg_front_left``, ``leg_3``) and a child joint
+    (the bone runs to the children's mean; a table's bare legs stay). Each swings about
+    the axis across its bone and `FORWARD`, so legs and a T-pose's arms both
+    swing fore and aft. The legs stand in rows across the body (by their forward
+    position) and columns along them; the leg in row r, column k has φ = π (r + k)
+    mod 2, so neighbours alternate (a human's left and right legs; a trotting
+    quadruped's diagonals; the Luggage's alternating pairs along its rows). An arm
+    takes the phase opposite its side's nearest leg.
+
+    Parameters
+    ----------
+    rig : Rig
+    period : seconds per cycle
+    keys : key intervals per cycle (``keys + 1`` LINEAR keys, the last equal to the first)
+    leg_swing, arm_swing : amplitudes in degrees
+    """
+    depth = np.zeros(rig.num_joints, dtype=np.int64)
+    for j in range(1, rig.num_joints):
+        depth[j] = depth[rig.parents[j]] + 1
+    words = [set(name.split("_")) for name in rig.names]
+    legs = [j for j in range(rig.num_joints) if depth[j] == 2 and "leg" in words[j]]
+    arms = [j for j in range(rig.num_joints) if depth[j] == 2 and "arm" in words[j]]
+    ends = bone_ends(rig.joints, rig.parents, rig.joints)  # a leaf's bone is empty
+    phase = _leg_phases(rig.joints[legs], FORWARD)
+    if legs:
+        lateral = rig.joints[legs] @ np.cross(FORWARD, [0.0, 1.0, 0.0])
+        for arm in arms:
+            side = lateral * (rig.joints[arm] @ np.cross(FORWARD, [0.0, 1.0, 0.0])) > 0
+            nearest = np.argmin(
+                np.where(side, np.linalg.norm(rig.joints[legs] - rig.joints[arm], axis=1), np.inf)
+            )
+            phase = np.append(phase, phase[nearest] + np.pi)
+    else:
+        phase = np.append(phase, np.zeros(len(arms)))
+    joints = np.array(legs + arms, dtype=np.int64)
+    amplitude = np.radians([leg_swing] * len(legs) + [arm_swing] * len(arms))
+    axis = _unit(np.cross(ends[joints] - rig.joints[joints], FORWARD))
+    keep = np.linalg.norm(axis, axis=1) > 0  # a limb without a child has no bone to swing
+    joints, amplitude, axis, phase = joints[keep], amplitude[keep], axis[keep], phase[keep]
+    times = np.linspace(0.0, period, keys + 1)
+    theta = amplitude[:, None] * np.sin(2.0 * np.pi * times[None] / period + phase[:, None])
+    theta[:, -1] = theta[:, 0]  # exactly periodic
+    rotations = np.concatenate(
+        [axis[:, None] * np.sin(theta / 2.0)[..., None], np.cos(theta / 2.0)[..., None]], axis=2
+    )
+    return Clip("walk", times, joints, rotations)
+
+
+def _leg_phases(feet: np.ndarray, forward: np.ndarray) -> np.ndarray:
+    """φ (L,) = π ((row + column) mod 2) of legs at ``feet`` (L, 3).
+
+    Rows split the legs by their position along ``forward`` where it spreads over
+    more than a tenth of their spread across; columns rank them across within a row.
+    """
+    if not len(feet):
+        return np.zeros(0)
+    ahead = feet @ forward
+    across = feet @ np.cross(forward, [0.0, 1.0, 0.0])
+    rows = (
+        (ahead > ahead.mean()).astype(np.int64)
+        if np.ptp(ahead) > 0.1 * np.ptp(across)
+        else np.zeros(len(feet), dtype=np.int64)
+    )
+    column = np.empty(len(feet), dtype=np.int64)
+    for row in np.unique(rows):
+        mine = np.flatnonzero(rows == row)
+        column[mine[np.argsort(across[mine], kind="stable")]] = np.arange(len(mine))
+    return np.pi * ((rows + column) % 2)

@@ -36,7 +36,7 @@ _RECIPES = "/api/recipes/"
 _BUILD = "/model"
 _MEMO_ENTRIES = 1024  # (recipe, raw body) -> key; viewers resend identical bodies
 _MEMO_BODY_BYTES = 2048  # bodies larger than this are not memoised
-_RIGGED = {f.rig_of: f for f in FORMATS.values() if f.rig_of is not None}
+_RIGGED = {(f.rig_of, f.animation): f for f in FORMATS.values() if f.rig_of is not None}
 
 
 def _header(scope: Scope, name: bytes) -> bytes | None:
@@ -92,9 +92,12 @@ class CacheHitMiddleware:
         query = parse_qs(raw_query, keep_blank_values=True) if raw_query else {}
         names = query.pop("format", ["glb"])
         rigs = query.pop("rig", ["false"])
+        animations = query.pop("animation", [None])
         fmt = PLAIN_FORMATS.get(names[0]) if len(names) == 1 and not query else None
-        if fmt is not None and rigs != ["false"]:  # other spellings: the route parses them
-            fmt = _RIGGED.get(fmt.name) if rigs == ["true"] else None
+        if fmt is not None and (rigs != ["false"] or animations != [None]):
+            # other spellings and repeats go to the route, which parses (or refuses) them
+            choice = (fmt.name, animations[0]) if rigs in (["true"], ["false"]) else None
+            fmt = _RIGGED.get(choice) if len(animations) == 1 else None
         key = None if fmt is None else self._key(recipe, body)
         if key is None:
             return None

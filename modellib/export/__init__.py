@@ -3,9 +3,10 @@
 `FORMATS` is the single place that names a format, its media type, its file
 extension and its writer; the service, the command line and the tests read it.
 Every writer is ``writer(model, *, metadata=None) -> bytes``. The rigged glTF
-forms (`modellib.rig`: a skeleton in the part tree and a skinned mesh) are
-formats of their own, ``glb_rig`` and ``gltf_rig``, so that every store and
-cache key that names a format tells them apart; `rigged` finds them.
+forms (`modellib.rig`: a skeleton in the part tree and a skinned mesh), with or
+without a walk cycle, are formats of their own (``glb_rig``, ``glb_walk``, and
+the same for gltf), so that every store and cache key that names a format tells
+them apart; `rigged` finds them.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..errors import ExportError
 from .formats import to_obj, to_ply, to_stl
-from .gltf import to_glb, to_gltf
+from .gltf import ANIMATIONS, to_glb, to_gltf
 from .parts import CREASE_ANGLE, PartMeshes, Parts, assign_parts, split_parts
 from .usd import to_usdz
 
@@ -29,7 +30,8 @@ if TYPE_CHECKING:
 class Format:
     """A file format: its name, media type, file extension (with the dot) and writer.
 
-    ``rig_of`` names the plain format a rigged format is the skinned form of.
+    ``rig_of`` names the plain format a rigged format is the skinned form of, and
+    ``animation`` the animation it carries (`modellib.export.gltf.ANIMATIONS`).
     """
 
     name: str
@@ -37,6 +39,7 @@ class Format:
     extension: str
     writer: Callable[..., bytes]
     rig_of: str | None = None
+    animation: str | None = None
 
 
 FORMATS: dict[str, Format] = {
@@ -50,6 +53,22 @@ FORMATS: dict[str, Format] = {
         Format("usdz", "model/vnd.usdz+zip", ".usdz", to_usdz),
         Format("glb_rig", "model/gltf-binary", ".rig.glb", partial(to_glb, rig=True), "glb"),
         Format("gltf_rig", "model/gltf+json", ".rig.gltf", partial(to_gltf, rig=True), "gltf"),
+        Format(
+            "glb_walk",
+            "model/gltf-binary",
+            ".walk.glb",
+            partial(to_glb, animation="walk"),
+            "glb",
+            "walk",
+        ),
+        Format(
+            "gltf_walk",
+            "model/gltf+json",
+            ".walk.gltf",
+            partial(to_gltf, animation="walk"),
+            "gltf",
+            "walk",
+        ),
     )
 }
 #: The formats a user chooses from (the rigged ones are reached by `rigged`).
@@ -66,16 +85,22 @@ def get_format(format: str | Format) -> Format:
     return found
 
 
-def rigged(format: str | Format) -> Format:
-    """The rigged form of ``format`` (itself if rigged); `ExportError` if it has none."""
+def rigged(format: str | Format, animation: str | None = None) -> Format:
+    """The rigged form of plain ``format``, carrying ``animation`` (None: no animation).
+
+    `ExportError` (naming ``rig``, or ``animation``) when there is no such form.
+    """
     fmt = get_format(format)
-    if fmt.rig_of is not None:
-        return fmt
-    found = next((f for f in FORMATS.values() if f.rig_of == fmt.name), None)
-    if found is None:
-        choices = ", ".join(f.rig_of for f in FORMATS.values() if f.rig_of)
+    plain = fmt.rig_of or fmt.name
+    found = [f for f in FORMATS.values() if f.rig_of == plain]
+    if not found:
+        choices = ", ".join(sorted({f.rig_of for f in FORMATS.values() if f.rig_of}))
         raise ExportError(f"rig: the {fmt.name} format has no skin; choose one of {choices}")
-    return found
+    match = next((f for f in found if f.animation == animation), None)
+    if match is None:
+        names = ", ".join(f.animation for f in found if f.animation)
+        raise ExportError(f"animation: unknown {animation!r}; choose one of {names}")
+    return match
 
 
 def export(
@@ -86,6 +111,7 @@ def export(
 
 
 __all__ = [
+    "ANIMATIONS",
     "CREASE_ANGLE",
     "FORMATS",
     "PLAIN_FORMATS",

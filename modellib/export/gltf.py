@@ -29,12 +29,15 @@ import numpy as np
 import pygltflib as gl
 
 from .._version import __version__
-from ..rig import Rig, build_rig
+from ..errors import ExportError
+from ..rig import Clip, Rig, build_rig, walk
 from .parts import CREASE_ANGLE, PartMeshes, Parts, export_parts, part_material
 
 if TYPE_CHECKING:
     from ..model import Model
 
+#: Animations a rigged file can carry, by name: each makes a `Clip` from the rig.
+ANIMATIONS = {"walk": walk}
 _GLB_MAGIC = b"glTF"
 _GLB_VERSION = 2
 _CHUNK_JSON = 0x4E4F534A
@@ -55,6 +58,7 @@ def to_glb(
     metadata: Mapping[str, Any] | None = None,
     crease_angle: float = CREASE_ANGLE,
     rig: bool = False,
+    animation: str | None = None,
 ) -> bytes:
     """The model as a binary glTF (GLB) file.
 
@@ -67,12 +71,14 @@ def to_glb(
     crease_angle : degrees; faces of a part meeting at a smaller angle share normals
     rig : write the skinned form (`modellib.rig`): the part nodes are the joints
         of a skin, and one skinned mesh at the scene root holds a primitive per part
+    animation : the name of a looping animation of the joints (`ANIMATIONS`:
+        ``"walk"``); implies ``rig``
 
     Returns
     -------
     bytes: a 12-byte header, a JSON chunk and a BIN chunk, each 4-byte aligned.
     """
-    document, blob = _document(model, metadata, crease_angle, rig)
+    document, blob = _document(model, metadata, crease_angle, rig, animation)
     text = _json(document)
     text += b" " * (-len(text) % _ALIGN)
     total = 12 + 8 + len(text) + 8 + len(blob)
@@ -93,12 +99,13 @@ def to_gltf(
     metadata: Mapping[str, Any] | None = None,
     crease_angle: float = CREASE_ANGLE,
     rig: bool = False,
+    animation: str | None = None,
 ) -> bytes:
     """The model as a JSON glTF file (UTF-8) with its buffer embedded as a base64 data URI.
 
     Same document as `to_glb`; see there for the parameters.
     """
-    document, blob = _document(model, metadata, crease_angle, rig)
+    document, blob = _document(model, metadata, crease_angle, rig, animation)
     uri = "data:application/octet-stream;base64," + base64.b64encode(memoryview(blob)).decode()
     document["buffers"][0]["uri"] = uri
     return _json(document)
@@ -109,12 +116,24 @@ def _json(document: dict[str, Any]) -> bytes:
 
 
 def _document(
-    model: Model, metadata: Mapping[str, Any] | None, crease_angle: float, rig: bool = False
+    model: Model,
+    metadata: Mapping[str, Any] | None,
+    crease_angle: float,
+    rig: bool = False,
+    animation: str | None = None,
 ) -> tuple[dict[str, Any], np.ndarray]:
     """The glTF JSON document (as a dict) and its binary buffer (uint8, 4-byte padded)."""
+    if animation is not None and animation not in ANIMATIONS:
+        raise ExportError(
+            f"animation: unknown {animation!r}; choose one of {', '.join(ANIMATIONS)}"
+        )
     extras, parts, meshes = export_parts(model, metadata, crease_angle)
+    rig = rig or animation is not None
     if rig:
-        gltf, blob = _build_skinned(parts, meshes, build_rig(model, parts.names[0]))
+        skeleton = build_rig(model, parts.names[0])
+        gltf, blob = _build_skinned(parts, meshes, skeleton)
+        if animation is not None:
+            blob = _add_clip(gltf, blob, ANIMATIONS[animation](skeleton))
     else:
         gltf, blob = _build(parts, meshes)
     document = json.loads(gltf.gltf_to_json(separators=(",", ":"), indent=None))
@@ -311,6 +330,64 @@ def _build_skinned(parts: Parts, meshes: PartMeshes, rig: Rig) -> tuple[gl.GLTF2
     gltf.nodes.append(gl.Node(name=f"{parts.names[0]}_skin", mesh=0, skin=0))
     gltf.buffers.append(gl.Buffer(byteLength=len(blob)))
     return gltf, blob
+
+
+def _add_clip(gltf: gl.GLTF2, blob: np.ndarray, clip: Clip) -> np.ndarray:
+    """Append ``clip`` to the document as a LINEAR rotation animation; the longer buffer.
+
+    One input accessor (the key times, with min and max) serves every channel;
+    each animated joint's node gets one channel and sampler. A clip without
+    channels (no limbs) adds nothing: glTF has no empty animation.
+    """
+    if not len(clip.joints):
+        return blob
+    times = clip.times.astype(np.float32)
+    rotations = clip.rotations.astype(np.float32)
+    start = len(blob)
+    blob = np.concatenate(
+        [blob, np.frombuffer(times.tobytes() + rotations.tobytes(), dtype=np.uint8)]
+    )
+    blob = np.concatenate([blob, np.zeros(-len(blob) % _ALIGN, dtype=np.uint8)])
+    gltf.bufferViews.append(gl.BufferView(buffer=0, byteOffset=start, byteLength=times.nbytes))
+    gltf.accessors.append(
+        gl.Accessor(
+            bufferView=len(gltf.bufferViews) - 1,
+            componentType=gl.FLOAT,
+            count=len(times),
+            type=gl.SCALAR,
+            min=[float(times.min())],
+            max=[float(times.max())],
+        )
+    )
+    source = len(gltf.accessors) - 1
+    per = rotations[0].nbytes if len(rotations) else 0
+    gltf.bufferViews.append(
+        gl.BufferView(buffer=0, byteOffset=start + times.nbytes, byteLength=rotations.nbytes)
+    )
+    animation = gl.Animation(name=clip.name)
+    for c, joint in enumerate(clip.joints.tolist()):
+        gltf.accessors.append(
+            gl.Accessor(
+                bufferView=len(gltf.bufferViews) - 1,
+                byteOffset=c * per,
+                componentType=gl.FLOAT,
+                count=len(times),
+                type=gl.VEC4,
+            )
+        )
+        animation.samplers.append(
+            gl.AnimationSampler(
+                input=source, output=len(gltf.accessors) - 1, interpolation="LINEAR"
+            )
+        )
+        animation.channels.append(
+            gl.AnimationChannel(
+                sampler=c, target=gl.AnimationChannelTarget(node=joint, path="rotation")
+            )
+        )
+    gltf.animations.append(animation)
+    gltf.buffers[0].byteLength = len(blob)
+    return blob
 
 
 def _inverse_binds(joints: np.ndarray) -> np.ndarray:

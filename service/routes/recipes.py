@@ -20,7 +20,15 @@ from modellib.recipes import (
     model_key,
 )
 
-from ..deps import FormatQuery, ModelFormat, RigQuery, client_address, resolve_format, service
+from ..deps import (
+    AnimationQuery,
+    FormatQuery,
+    ModelFormat,
+    RigQuery,
+    client_address,
+    resolve_format,
+    service,
+)
 from ..errors import ERRORS, Error
 from ..responses import MODEL_RESPONSES
 
@@ -85,8 +93,9 @@ def _build_endpoint(recipe: Recipe):
         params: Annotated[Params, Body(description=f"{recipe.title} parameters")] = None,
         format: FormatQuery = ModelFormat.glb,
         rig: RigQuery = False,
+        animation: AnimationQuery = None,
     ) -> Response:
-        fmt = resolve_format(format, rig)
+        fmt = resolve_format(format, rig, animation)
         canonical = canonical_params(params if params is not None else recipe.Params())
         return await service(request).respond(
             recipe,

@@ -73,7 +73,9 @@ def test_build_writes_a_glb_with_the_set_values(tmp_path, capsys, name):
 def test_format_flag_and_extension(tmp_path, monkeypatch, fmt):
     name = NAMES[0]
     monkeypatch.chdir(tmp_path)
-    flags = ["-f", fmt] if FORMATS[fmt].rig_of is None else ["-f", FORMATS[fmt].rig_of, "--rig"]
+    form = FORMATS[fmt]
+    flags = ["-f", fmt] if form.rig_of is None else ["-f", form.rig_of, "--rig"]
+    flags += ["--animation", form.animation] if form.animation else []
     assert cli.main(["build", name, *flags]) == 0  # default name from the recipe
     written = tmp_path / f"{name}{FORMATS[fmt].extension}"
     model = recipes.build(name)

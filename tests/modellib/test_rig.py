@@ -4,6 +4,8 @@ knee without losing volume, inverting triangles or bending the hand or foot."""
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pygltflib as gl
 import pytest
@@ -13,7 +15,7 @@ from hypothesis import strategies as st
 from modellib import Model, recipes
 from modellib.export import to_glb
 from modellib.partition import assign_parts
-from modellib.rig import MAX_INFLUENCES, QUANTUM, build_rig, subtree_matrix, top_weights
+from modellib.rig import MAX_INFLUENCES, QUANTUM, build_rig, subtree_matrix, top_weights, walk
 
 RIGGED = ["human", "egg_human", "quadruped", "luggage"]
 
@@ -249,3 +251,76 @@ def test_any_bend_up_to_a_right_angle_is_as_good(human_file, degrees, which):
 def test_the_rest_pose_is_the_mesh(human_file):
     posed, _ = human_file.skinned({})
     np.testing.assert_allclose(posed, human_file.positions, atol=1e-6)
+
+
+# ---- the walk ------------------------------------------------------------------------
+
+
+def swing(clip, rig, name: str, key: int) -> float:
+    """Signed swing angle (degrees) of joint ``name`` at key ``key``: forward is positive
+    (the bone's far end moves along +z)."""
+    c = list(clip.joints).index(rig.names.index(name))
+    x, y, z, w = clip.rotations[c, key]
+    theta = 2.0 * np.degrees(np.arctan2(np.linalg.norm([x, y, z]), w))
+    child = np.flatnonzero(rig.parents == rig.names.index(name))
+    bone = rig.joints[child].mean(axis=0) - rig.joints[rig.names.index(name)]
+    turned = rotation((x, y, z) / np.linalg.norm([x, y, z]), theta)[:3, :3] @ bone
+    return float(np.degrees(np.arctan2(turned[2] - bone[2], np.linalg.norm(bone))))
+
+
+@pytest.mark.parametrize("name", RIGGED)
+def test_the_walk_is_a_closed_loop_of_unit_rotations(name):
+    rig = build_rig(recipes.build(name))
+    clip = walk(rig)
+    assert len(clip.joints) > 0 and len(set(clip.joints.tolist())) == len(clip.joints)
+    np.testing.assert_allclose(np.linalg.norm(clip.rotations, axis=2), 1.0, atol=1e-12)
+    np.testing.assert_array_equal(clip.rotations[:, 0], clip.rotations[:, -1])
+    assert (clip.rotations[..., 3] > 0).all() and (np.diff(clip.times) > 0).all()
+
+
+def test_the_humans_legs_and_arms_swing_in_opposite_phases():
+    rig = build_rig(recipes.build("human"))
+    clip = walk(rig)
+    quarter = len(clip.times) // 4
+    left_leg, right_leg = (
+        swing(clip, rig, "left_leg", quarter),
+        swing(clip, rig, "right_leg", quarter),
+    )
+    left_arm, right_arm = (
+        swing(clip, rig, "left_arm", quarter),
+        swing(clip, rig, "right_arm", quarter),
+    )
+    assert left_leg > 5 and right_leg < -5, "the legs swing in opposite phases"
+    assert left_arm < -5 and right_arm > 5, "each arm against its own side's leg"
+
+
+def test_the_luggage_walks_in_alternating_pairs_along_its_rows():
+    rig = build_rig(recipes.build("luggage"))
+    clip = walk(rig)
+    quarter = len(clip.times) // 4
+    legs = [n for n in rig.names if n.startswith("leg_") and n.count("_") == 1]
+    ahead = {n: swing(clip, rig, n, quarter) > 0 for n in legs}
+    rows: dict[bool, list[str]] = {}
+    for n in legs:
+        rows.setdefault(bool(rig.joints[rig.names.index(n), 2] > 0), []).append(n)
+    assert len(rows) == 2
+    for row in rows.values():
+        row.sort(key=lambda n: rig.joints[rig.names.index(n), 0])
+        assert all(ahead[a] != ahead[b] for a, b in itertools.pairwise(row))
+    across = [sorted(r, key=lambda n: rig.joints[rig.names.index(n), 0]) for r in rows.values()]
+    assert all(ahead[a] != ahead[b] for a, b in zip(*across, strict=True)), "rows opposite"
+
+
+def test_the_walk_in_the_file_targets_the_limbs_rotations():
+    data = to_glb(recipes.build("human"), animation="walk")
+    g = gl.GLTF2.load_from_bytes(data)
+    (animation,) = g.animations
+    targets = [(c.target.node, c.target.path) for c in animation.channels]
+    assert len(set(targets)) == len(targets) and {p for _, p in targets} == {"rotation"}
+    assert sorted(g.nodes[n].name for n, _ in targets) == [
+        "left_arm",
+        "left_leg",
+        "right_arm",
+        "right_leg",
+    ]
+    assert {s.interpolation for s in animation.samplers} == {"LINEAR"}

@@ -20,8 +20,14 @@ FORMATS = list(export.FORMATS)
 
 def query(fmt: str) -> dict:
     """The build query asking for ``fmt``: a rigged format is its plain one with ``rig``."""
-    plain = export.FORMATS[fmt].rig_of
-    return {"format": fmt} if plain is None else {"format": plain, "rig": "true"}
+    form = export.FORMATS[fmt]
+    if form.rig_of is None:
+        return {"format": fmt}
+    return {
+        "format": form.rig_of,
+        "rig": "true",
+        **({"animation": form.animation} if form.animation else {}),
+    }
 
 
 def builds(service) -> float:

@@ -186,6 +186,7 @@ async def test_each_format_has_its_media_type_and_geometry(
 ):
     fmt = FORMATS[name]
     query = {"format": name} if fmt.rig_of is None else {"format": fmt.rig_of, "rig": "true"}
+    query.update({"animation": fmt.animation} if fmt.animation else {})
     response = await client.post("/api/recipes/crate/model", params=query, json={})
     assert response.status_code == 200
     assert response.headers["content-type"].split(";")[0] == fmt.media_type
@@ -272,6 +273,22 @@ async def test_a_rigged_model_has_its_own_key_etag_and_content_address(
     gltf = await client.post("/api/recipes/crate/model?format=gltf&rig=1", json={"cells": 3})
     assert gltf.status_code == 200 and gltf.headers["etag"] == f'"{key}.rig.gltf"'
     assert json.loads(gltf.content)["skins"][0]["joints"] == skin["joints"]
+
+
+async def test_a_walking_model_is_rigged_and_has_its_own_address(client: httpx.AsyncClient):
+    rigged = await client.post("/api/recipes/crate/model?rig=true", json={"cells": 2})
+    key = rigged.headers["content-location"].removeprefix("/api/models/").split(".")[0]
+    for query in ("animation=walk", "rig=true&animation=walk", "rig=false&animation=walk"):
+        walking = await client.post(f"/api/recipes/crate/model?{query}", json={"cells": 2})
+        assert walking.status_code == 200, walking.text
+        assert walking.headers["etag"] == f'"{key}.walk.glb"'
+        assert walking.headers["content-location"] == f"/api/models/{key}.walk.glb"
+    stored = await client.get(f"/api/models/{key}.walk.glb")
+    assert stored.status_code == 200 and stored.content == walking.content
+    bad = await client.post("/api/recipes/crate/model?animation=dance", json={})
+    assert bad.status_code == 422 and bad.json()["detail"][0]["loc"] == ["query", "animation"]
+    flat = await client.post("/api/recipes/crate/model?format=stl&animation=walk", json={})
+    assert flat.status_code == 422 and flat.json()["detail"][0]["loc"] == ["query", "animation"]
 
 
 async def test_rig_for_a_format_without_a_skin_is_422_naming_rig(client: httpx.AsyncClient):

@@ -21,6 +21,8 @@ EXPECTED = {
     "usdz": ("model/vnd.usdz+zip", ".usdz"),
     "glb_rig": ("model/gltf-binary", ".rig.glb"),
     "gltf_rig": ("model/gltf+json", ".rig.gltf"),
+    "glb_walk": ("model/gltf-binary", ".walk.glb"),
+    "gltf_walk": ("model/gltf+json", ".walk.gltf"),
 }
 
 
@@ -42,6 +44,9 @@ def test_export_dispatches_by_name_and_by_format(figure, name):
 def test_rigged_forms_of_the_gltf_formats():
     assert rigged("glb") is FORMATS["glb_rig"] and rigged("gltf") is FORMATS["gltf_rig"]
     assert rigged(FORMATS["glb_rig"]) is FORMATS["glb_rig"]
+    assert rigged("glb", "walk") is FORMATS["glb_walk"] is rigged("glb_rig", "walk")
+    with pytest.raises(ExportError, match="animation: unknown 'dance'"):
+        rigged("glb", "dance")
     assert set(PLAIN_FORMATS) == {n for n, f in FORMATS.items() if f.rig_of is None}
     for plain in ("obj", "stl", "ply", "usdz"):
         with pytest.raises(ExportError, match=r"rig: the \w+ format has no skin"):

@@ -76,6 +76,7 @@ def test_every_file_validates_clean(tmp_path, make_figure):
     files["figure.glb"] = to_glb(figure, metadata={"recipe": "figure", "params": {}})
     files["figure.gltf"] = to_gltf(figure)
     files["figure.rig.gltf"] = to_gltf(figure, rig=True)
+    files["figure.walk.gltf"] = to_gltf(figure, animation="walk")
     big = Model.box(cells=(185, 185, 1))  # one part over 65 535 vertices: 32-bit indices
     files["big.glb"] = to_glb(big)
     smooth = Model.box(cells=(2, 2, 2))
@@ -98,6 +99,7 @@ def test_every_file_validates_clean(tmp_path, make_figure):
             }
             files[f"{name}-{i}.glb"] = to_glb(model, metadata=meta)
             files[f"{name}-{i}.rig.glb"] = to_glb(model, metadata=meta, rig=True)
+            files[f"{name}-{i}.walk.glb"] = to_glb(model, metadata=meta, animation="walk")
     paths = []
     for fname, data in files.items():
         (tmp_path / fname).write_bytes(data)
