@@ -249,39 +249,17 @@ def inside(points: np.ndarray, vertices: np.ndarray, tri: np.ndarray) -> np.ndar
     """(P,) bool: an odd number of triangles crossed by the ray from each point along `_ODD`.
 
     For a closed mesh that is "inside". Points and triangles are projected onto
-    the plane across `_ODD` and the triangles' projected bounds binned in a grid
-    (cells grown from the median triangle's extent until the bins hold at most 4
-    entries per triangle), so each point tests only the triangles of its cell.
+    the plane across `_ODD`; a point tests the triangles whose projected bounds
+    hold it, exactly (barycentric signs, then the depth of the crossing).
     """
     u = _unit(np.cross(_ODD, [1.0, 0.0, 0.0])[None])[0]
     basis = np.stack([u, np.cross(_ODD, u), _ODD], axis=1)  # plane (0, 1), depth (2)
     corner = (vertices @ basis)[tri]  # (T, 3, 3)
     at = points @ basis
     lo, hi = corner[:, :, :2].min(axis=1), corner[:, :, :2].max(axis=1)
-    origin = lo.min(axis=0) if len(tri) else np.zeros(2)
-    cell = max(float(np.median(np.max(hi - lo, axis=1))) if len(tri) else 1.0, 1e-12)
-    while True:  # a few rounds at most
-        first = np.floor((lo - origin) / cell).astype(np.int64)
-        span = np.floor((hi - origin) / cell).astype(np.int64) - first + 1
-        count = span[:, 0] * span[:, 1]
-        if count.sum() <= 4 * len(tri) + 64:
-            break
-        cell *= 2.0
-    rows = int(first[:, 1].max() + span[:, 1].max()) + 1 if len(tri) else 1
-    owner = np.repeat(np.arange(len(tri)), count)
-    k = np.arange(len(owner)) - np.repeat(np.cumsum(count) - count, count)
-    cx, cy = first[owner, 0] + k // span[owner, 1], first[owner, 1] + k % span[owner, 1]
-    order = np.argsort(cx * rows + cy, kind="stable")
-    keys, owner = (cx * rows + cy)[order], owner[order]
-    mine = np.floor((at[:, :2] - origin) / cell).astype(np.int64)
-    valid = (mine >= 0).all(axis=1) & (mine[:, 1] < rows)
-    key = np.where(valid, mine[:, 0] * rows + mine[:, 1], -1)
-    start = np.searchsorted(keys, key, "left")
-    size = np.where(valid, np.searchsorted(keys, key, "right") - start, 0)
-    point = np.repeat(np.arange(len(points)), size)
-    t = owner[
-        np.repeat(start, size) + np.arange(len(point)) - np.repeat(np.cumsum(size) - size, size)
-    ]
+    near = (lo[:, 0, None] <= at[None, :, 0]) & (hi[:, 0, None] >= at[None, :, 0])
+    near &= (lo[:, 1, None] <= at[None, :, 1]) & (hi[:, 1, None] >= at[None, :, 1])
+    t, point = np.nonzero(near)
     a, b, c = corner[t, 0], corner[t, 1], corner[t, 2]
     x = at[point]
     twice = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
@@ -318,7 +296,7 @@ def ray_hits(
     Rays start at ``origins`` (R, 3) along unit ``directions`` (R, 3) and end after
     ``reach`` (R,) (may be inf). Hits closer than 1e-9 of the mesh's size are the
     ray's own start and are skipped. Möller–Trumbore, over the triangles whose
-    bounding sphere meets each ray only.
+    bounding box meets each ray's only.
 
     Returns
     -------
@@ -327,21 +305,13 @@ def ray_hits(
     """
     reach = np.asarray(reach, dtype=np.float64)
     p = [vertices[tri[:, k]] for k in range(3)]
-    mid = (p[0] + p[1] + p[2]) / 3.0
-    size = np.sqrt(np.max([np.sum((q - mid) ** 2, axis=1) for q in p], axis=0))
-    span = float(np.ptp(vertices, axis=0).max())
-    # (T, R) in float32, with a margin of 1e-3 of the mesh's size for its round-off
-    o32, d32 = origins.astype(np.float32), directions.astype(np.float32)
-    mid32 = mid.astype(np.float32)
-    bound = (size + 1e-3 * span).astype(np.float32)[:, None]
-    along = mid32 @ d32.T - np.sum(o32 * d32, axis=1)
-    square = np.sum(mid32**2, 1)[:, None] - 2.0 * mid32 @ o32.T
-    square += np.sum(o32**2, 1)[None]  # distances² to the origins, then to the lines
-    square -= along * along
-    near = square < bound * bound
-    near &= along > -bound
-    if np.isfinite(reach).any():
-        near &= along < reach.astype(np.float32)[None] + bound
+    span = float(np.ptp(vertices, axis=0).max()) if len(vertices) else 0.0
+    ends = origins + directions * np.minimum(reach, 4.0 * span)[:, None]  # no hit is farther
+    lo, hi = np.minimum(np.minimum(p[0], p[1]), p[2]), np.maximum(np.maximum(p[0], p[1]), p[2])
+    seg_lo, seg_hi = np.minimum(origins, ends), np.maximum(origins, ends)
+    near = np.ones((len(tri), len(origins)), dtype=bool)
+    for k in range(3):  # the triangle's box meets the segment's
+        near &= (lo[:, k, None] <= seg_hi[None, :, k]) & (hi[:, k, None] >= seg_lo[None, :, k])
     t, r = np.nonzero(near)
     e1, e2, d = (p[1] - p[0])[t], (p[2] - p[0])[t], directions[r]
     pvec = np.cross(d, e2)
@@ -461,8 +431,8 @@ def skin_weights(
     diagonal = np.zeros(n)
     diagonal[free] = heat
     rows = cotangent_laplacian(vertices, tri, area, diagonal)[free]  # (N, V), complete rows
-    below = subtree_matrix(parents).astype(np.float64)
-    sums = (share / (3.0 * mass)[:, None]) @ below  # (N, J) subtree shares p
+    below = sp.csr_matrix(subtree_matrix(parents).astype(np.float64))
+    sums = (below.T @ (share / (3.0 * mass)[:, None]).T).T  # (N, J) subtree shares of p
     outside = np.ones(n)
     outside[free] = 0.0
     onehot = sp.csr_matrix((outside, (np.arange(n), own)), shape=(n, num))
@@ -471,12 +441,15 @@ def skin_weights(
     table = band_columns(inner, local, seam, radii)
     valid = table >= 0
     b = np.where(valid, np.take_along_axis(rhs, np.maximum(table, 0), axis=1), 0.0)
-    x = splu(inner, permc_spec="MMD_AT_PLUS_A").solve(b)
+    factor = splu(
+        inner, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
+    )  # the system is symmetric positive definite: no pivoting
+    x = factor.solve(b)
     r, k = np.nonzero(valid)
     sums[r, table[r, k]] = x[r, k]
-    children = np.zeros((num, num))
-    children[np.flatnonzero(parents >= 0), parents[parents >= 0]] = 1.0
-    indices[free], weights[free] = top_weights(sums - sums @ children)
+    child = np.flatnonzero(parents >= 0)
+    children = sp.csr_matrix((np.ones(len(child)), (parents[child], child)), shape=(num, num))
+    indices[free], weights[free] = top_weights(sums - (children @ sums.T).T)
     return indices, weights
 
 
