@@ -7,7 +7,7 @@ centre of its faces when it has no such loop (the root and separate pieces
 such as a lid). The skin weights are bone heat with known parts (Baran and
 Popović 2007): ``(L + M H) w = M H p``, with ``L`` the cotangent Laplacian,
 ``M`` the lumped vertex areas, ``H = 1 / d²`` (``d`` the distance to the
-vertex's own bone) and ``p`` the share of each vertex's faces in each part.
+nearest bone) and ``p`` the share of each vertex's faces in each part.
 It is solved for the subtree sums ``s_i = Σ_{k ⊆ subtree(i)} w_k``, each of
 which is 0 or 1 away from its own seam, so every vertex farther than
 `BAND` loop radii from every seam is pinned to its parts and only the seam
@@ -426,8 +426,7 @@ def skin_weights(
     mass = share.sum(axis=1) / 3.0
     own[free] = np.argmax(share, axis=1)
     span = max(float(np.ptp(vertices, axis=0).max()), np.finfo(np.float64).tiny)
-    gap = _segment_distance(vertices[free], joints[own[free]], ends[own[free]])
-    heat = mass / np.maximum(gap, 1e-3 * span) ** 2
+    heat = mass / np.maximum(_nearest_bone(vertices[free], joints, ends), 1e-3 * span) ** 2
     diagonal = np.zeros(n)
     diagonal[free] = heat
     rows = cotangent_laplacian(vertices, tri, area, diagonal)[free]  # (N, V), complete rows
@@ -453,11 +452,16 @@ def skin_weights(
     return indices, weights
 
 
-def _segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distances (n,) from ``points`` to the segments ``a``–``b`` (each (n, 3))."""
+def _nearest_bone(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distances (n,) from ``points`` (n, 3) to the nearest of the segments ``a``–``b``
+    (each (J, 3)): Pinocchio's heat uses the nearest bone, so a big part (a trunk)
+    stays stiff next to its children's joints instead of blending over its width."""
     ab = b - a
-    t = np.einsum("ij,ij->i", points - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
-    return np.linalg.norm(points - a - np.clip(t, 0.0, 1.0)[:, None] * ab, axis=1)
+    rel = points[:, None, :] - a[None]  # (n, J, 3)
+    length = np.maximum(np.einsum("jk,jk->j", ab, ab), 1e-300)
+    t = np.clip(np.einsum("njk,jk->nj", rel, ab) / length, 0.0, 1.0)
+    rel -= t[..., None] * ab[None]
+    return np.sqrt(np.einsum("njk,njk->nj", rel, rel).min(axis=1))
 
 
 def band_vertices(

@@ -2,7 +2,8 @@
 // sends parameters through a RequestQueue (queue.js), shows the returned GLB (viewer.js,
 // parts.js), keeps the URL and page history in step (history.js: undo, redo), draws
 // variations (vary.js), shows stats and measures (stats.js), errors (banner.js) and
-// downloads (downloads.js), and exposes `window.procmod` for browser tests. The hash
+// downloads (downloads.js), poses a rigged model (pose.js: sliders per joint and the
+// walk, all in the page), and exposes `window.procmod` for browser tests. The hash
 // #preserve-drawing-buffer (the tests set it) keeps the canvas readable after a frame.
 
 import {
@@ -13,6 +14,7 @@ import { Downloads } from './downloads.js';
 import { ParamPanel, schemaFields } from './gui.js';
 import { PageHistory, paramsFromQuery, queryOf } from './history.js';
 import { PartTree, partName } from './parts.js';
+import { PosePanel } from './pose.js';
 import { RequestQueue } from './queue.js';
 import { measuresOf, statsText } from './stats.js';
 import { mulberry32, parseSeed, varyParams } from './vary.js';
@@ -93,6 +95,7 @@ const panel = new ParamPanel( $( '#panel' ), ( params, final ) => paramsChanged(
 } );
 const pageHistory = new PageHistory( ( query ) => restore( query ) );
 const downloads = new Downloads( $, viewer, ( error ) => failed( error, 'download', null ) );
+const pose = new PosePanel( $, viewer, () => send() ); // "Rig" asks for the skinned model
 
 function selectPart( part ) {
 
@@ -255,7 +258,8 @@ function nextJob( final ) {
 	} );
 	state.writeMode = null;
 	const body = JSON.stringify( state.params );
-	return { id: `${state.recipe}\n${body}`, recipe: state.recipe, body };
+	const rigged = pose.rigged;
+	return { id: `${state.recipe}\n${body}\n${rigged}`, recipe: state.recipe, body, rigged };
 
 }
 
@@ -284,7 +288,8 @@ async function vary( seed ) {
 
 async function generate( job ) {
 
-	const response = await postModel( job.recipe, job.body, 'glb', 'model/gltf-binary' );
+	const options = job.rigged ? { animation: 'walk' } : {}; // the walk comes rigged
+	const response = await postModel( job.recipe, job.body, 'glb', 'model/gltf-binary', options );
 	const bytes = await response.arrayBuffer();
 	let gltf;
 	try {
@@ -304,7 +309,9 @@ async function generate( job ) {
 	}
 
 	Object.assign( stats, modelStats( response.headers ) );
+	pose.clear();
 	viewer.setContent( gltf.scene, { frame: frameNext } );
+	if ( job.rigged ) pose.show( gltf );
 	document.body.classList.add( 'has-model' );
 	frameNext = false;
 	const { triangles, meshes, vertices: sceneVertices } = viewer.sceneStats();
@@ -385,6 +392,7 @@ window.procmod = {
 	viewer,
 	panel,
 	tree,
+	pose,
 	history: pageHistory,
 	/** Resolves with "ready" or "error" once no request is out or pending. */
 	get ready() {

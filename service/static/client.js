@@ -125,10 +125,11 @@ export async function linkedQuery( key ) {
 export const modelUrl = ( key, format ) => api( `models/${key}.${format}` );
 
 /** POST `body` (JSON text) to recipe `recipe`'s build route; resolves with the model response. */
-export function postModel( recipe, body, format, accept = undefined ) {
+export function postModel( recipe, body, format, accept = undefined, options = {} ) {
 
 	const headers = { 'Content-Type': 'application/json', ...( accept ? { Accept: accept } : {} ) };
-	const url = api( `recipes/${encodeURIComponent( recipe )}/model?format=${format}` );
+	const query = new URLSearchParams( { format, ...options } );
+	const url = api( `recipes/${encodeURIComponent( recipe )}/model?${query}` );
 	return request( url, { method: 'POST', headers, body } );
 
 }
