@@ -23,6 +23,7 @@ AREAS = [
     ("Recipes", "bench.bench_recipes"),
     ("Self-intersection check", "bench.bench_intersect"),
     ("glTF export", "bench.bench_export"),
+    ("Rig", "bench.bench_rig"),
     ("Service", "bench.bench_service"),
     ("Scale-out", "bench.bench_scaleout"),
 ]

@@ -232,12 +232,15 @@ def place_joints(
         return centre, radii
     near = np.empty(len(out), dtype=np.int64)
     middle = (vertices[tri[:, 0]] + vertices[tri[:, 1]] + vertices[tri[:, 2]]) / 3.0
+    solid = np.einsum("ij,ij->i", area, area) > 0  # a degenerate triangle has no inward side
     for i, j in enumerate(out):  # the part's (or, for a part without faces, any) triangle
-        mine = np.flatnonzero(tri_part == j) if np.any(tri_part == j) else np.arange(len(tri))
+        mine = np.flatnonzero(solid & (tri_part == j))
+        mine = mine if len(mine) else np.flatnonzero(solid)
         near[i] = mine[np.argmin(np.sum((middle[mine] - centre[j]) ** 2, axis=1))]
     inward = -_unit(area[near])
     wall = first_hits(middle[near], inward, np.full(len(out), np.inf), vertices, tri)
-    centre[out] = middle[near] + inward * (wall / 2.0)[:, None]
+    found = np.isfinite(wall)  # else (an open mesh) the centre stays where it was
+    centre[out[found]] = middle[near[found]] + inward[found] * (wall[found] / 2.0)[:, None]
     return centre, radii
 
 

@@ -9,8 +9,9 @@ import itertools
 import numpy as np
 import pygltflib as gl
 import pytest
-from hypothesis import given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
+from pydantic import ValidationError
 
 from modellib import Model, recipes
 from modellib.export import to_glb
@@ -77,6 +78,43 @@ def test_vertices_follow_their_parts(built):
     top = rig.indices[:, 0]
     related = below[top, own] | below[own, top] | (rig.parents[own] == rig.parents[top])
     assert related.mean() == 1.0
+
+
+def small_params(recipe: recipes.Recipe) -> st.SearchStrategy[dict]:
+    """Values within each field's bounds, counts (cells, levels, parts) at most their
+    defaults, so the drawn models stay about the default's size."""
+    fields = {}
+    for name, prop in recipe.Params.model_json_schema()["properties"].items():
+        if prop["type"] == "integer":
+            fields[name] = st.integers(prop["minimum"], prop["default"])
+        elif prop["type"] == "boolean":
+            fields[name] = st.booleans()
+        else:
+            fields[name] = st.floats(prop["minimum"], prop["maximum"])
+    return st.fixed_dictionaries(fields)
+
+
+@pytest.mark.parametrize("name", RIGGED)
+@settings(max_examples=5, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data())
+def test_drawn_models_rig_with_every_joint_inside_and_every_vertex_weighted(name, data):
+    recipe = recipes.get(name)
+    try:
+        params = recipe.params(data.draw(small_params(recipe)))
+    except ValidationError:
+        assume(False)
+    model = recipe.build(params)
+    rig = build_rig(model)
+    tri, _ = model.triangles()
+    inside = winding_numbers(rig.joints, model.vertices, tri) > 0.5
+    # "inside" needs a solid: where a drawn shape runs a finger through the hand, the
+    # two shells overlap and no point is inside in one sense only
+    solid = inside.all() or len(model.self_intersections()) == 0
+    assert solid, [rig.names[j] for j in np.flatnonzero(~inside)]
+    assert np.isfinite(rig.joints).all()
+    w = rig.weights
+    assert (w >= 0).all() and (w[:, 0] > 0).all()
+    np.testing.assert_array_equal(w.astype(np.float32).sum(axis=1, dtype=np.float32), 1.0)
 
 
 @pytest.mark.parametrize("name", RIGGED)
