@@ -109,7 +109,7 @@ def test_drawn_models_rig_with_every_joint_inside_and_every_vertex_weighted(name
     inside = winding_numbers(rig.joints, model.vertices, tri) > 0.5
     # "inside" needs a solid: where a drawn shape runs a finger through the hand, the
     # two shells overlap and no point is inside in one sense only
-    solid = inside.all() or len(model.self_intersections()) == 0
+    solid = inside.all() or len(model.self_intersections()) > 0
     assert solid, [rig.names[j] for j in np.flatnonzero(~inside)]
     assert np.isfinite(rig.joints).all()
     w = rig.weights
