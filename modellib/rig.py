@@ -259,9 +259,14 @@ def inside(points: np.ndarray, vertices: np.ndarray, tri: np.ndarray) -> np.ndar
     basis = np.stack([u, np.cross(_ODD, u), _ODD], axis=1)  # plane (0, 1), depth (2)
     corner = (vertices @ basis)[tri]  # (T, 3, 3)
     at = points @ basis
-    lo, hi = corner[:, :, :2].min(axis=1), corner[:, :, :2].max(axis=1)
-    near = (lo[:, 0, None] <= at[None, :, 0]) & (hi[:, 0, None] >= at[None, :, 0])
-    near &= (lo[:, 1, None] <= at[None, :, 1]) & (hi[:, 1, None] >= at[None, :, 1])
+    margin = 1e-6 * float(np.ptp(vertices, axis=0).max()) if len(vertices) else 0.0
+    # the (T, P) bounds test in float32, widened by more than its round-off
+    flat = [corner[:, k, :2].astype(np.float32) for k in range(3)]
+    lo = np.minimum(np.minimum(flat[0], flat[1]), flat[2]) - np.float32(margin)
+    hi = np.maximum(np.maximum(flat[0], flat[1]), flat[2]) + np.float32(margin)
+    x32 = at[:, :2].astype(np.float32)
+    near = (lo[:, 0, None] <= x32[None, :, 0]) & (hi[:, 0, None] >= x32[None, :, 0])
+    near &= (lo[:, 1, None] <= x32[None, :, 1]) & (hi[:, 1, None] >= x32[None, :, 1])
     t, point = np.nonzero(near)
     a, b, c = corner[t, 0], corner[t, 1], corner[t, 2]
     x = at[point]
@@ -310,8 +315,12 @@ def ray_hits(
     p = [vertices[tri[:, k]] for k in range(3)]
     span = float(np.ptp(vertices, axis=0).max()) if len(vertices) else 0.0
     ends = origins + directions * np.minimum(reach, 4.0 * span)[:, None]  # no hit is farther
-    lo, hi = np.minimum(np.minimum(p[0], p[1]), p[2]), np.maximum(np.maximum(p[0], p[1]), p[2])
-    seg_lo, seg_hi = np.minimum(origins, ends), np.maximum(origins, ends)
+    # the (T, R) box test in float32, widened by more than its round-off
+    margin = 1e-6 * span
+    lo = (np.minimum(np.minimum(p[0], p[1]), p[2]) - margin).astype(np.float32)
+    hi = (np.maximum(np.maximum(p[0], p[1]), p[2]) + margin).astype(np.float32)
+    seg_lo = np.minimum(origins, ends).astype(np.float32)
+    seg_hi = np.maximum(origins, ends).astype(np.float32)
     near = np.ones((len(tri), len(origins)), dtype=bool)
     for k in range(3):  # the triangle's box meets the segment's
         near &= (lo[:, k, None] <= seg_hi[None, :, k]) & (hi[:, k, None] >= seg_lo[None, :, k])
@@ -460,11 +469,13 @@ def _nearest_bone(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarra
     (each (J, 3)): Pinocchio's heat uses the nearest bone, so a big part (a trunk)
     stays stiff next to its children's joints instead of blending over its width."""
     ab = b - a
-    rel = points[:, None, :] - a[None]  # (n, J, 3)
     length = np.maximum(np.einsum("jk,jk->j", ab, ab), 1e-300)
-    t = np.clip(np.einsum("njk,jk->nj", rel, ab) / length, 0.0, 1.0)
-    rel -= t[..., None] * ab[None]
-    return np.sqrt(np.einsum("njk,njk->nj", rel, rel).min(axis=1))
+    along = points @ ab.T - np.einsum("jk,jk->j", a, ab)  # (n, J) (p - a) . ab
+    square = np.einsum("ik,ik->i", points, points)[:, None] - 2.0 * (points @ a.T)
+    square += np.einsum("jk,jk->j", a, a)  # (n, J) |p - a|²
+    t = np.clip(along / length, 0.0, 1.0)
+    square -= t * (2.0 * along - t * length)  # |p - a - t ab|²
+    return np.sqrt(np.maximum(square.min(axis=1), 0.0))
 
 
 def band_vertices(
