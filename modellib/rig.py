@@ -12,7 +12,8 @@ It is solved for the subtree sums ``s_i = Σ_{k ⊆ subtree(i)} w_k``, each of
 which is 0 or 1 away from its own seam, so every vertex farther than
 `BAND` loop radii from every seam is pinned to its parts and only the seam
 bands are solved, with one factorisation. Joints carry translations only in
-the bind pose.
+the bind pose. `walk` makes a looping walk cycle (a `Clip` of joint rotations)
+from a rig.
 """
 
 from __future__ import annotations
