@@ -258,8 +258,8 @@ def inside(points: np.ndarray, vertices: np.ndarray, tri: np.ndarray) -> np.ndar
     """
     u = _unit(np.cross(_ODD, [1.0, 0.0, 0.0])[None])[0]
     basis = np.stack([u, np.cross(_ODD, u), _ODD], axis=1)  # plane (0, 1), depth (2)
-    corner = (vertices @ basis)[tri]  # (T, 3, 3)
-    at = points @ basis
+    corner = np.einsum("vi,ij->vj", vertices, basis)[tri]  # (T, 3, 3); einsum: no BLAS threads
+    at = np.einsum("pi,ij->pj", points, basis)
     margin = 1e-6 * float(np.ptp(vertices, axis=0).max()) if len(vertices) else 0.0
     # the (T, P) bounds test in float32, widened by more than its round-off
     flat = [corner[:, k, :2].astype(np.float32) for k in range(3)]
@@ -471,12 +471,24 @@ def _nearest_bone(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarra
     stays stiff next to its children's joints instead of blending over its width."""
     ab = b - a
     length = np.maximum(np.einsum("jk,jk->j", ab, ab), 1e-300)
-    along = points @ ab.T - np.einsum("jk,jk->j", a, ab)  # (n, J) (p - a) . ab
-    square = np.einsum("ik,ik->i", points, points)[:, None] - 2.0 * (points @ a.T)
-    square += np.einsum("jk,jk->j", a, a)  # (n, J) |p - a|²
+    along = np.einsum("ik,jk->ij", points, ab) - np.einsum("jk,jk->j", a, ab)  # (p - a) . ab
+    square = _square_distances(points, a)  # (n, J) |p - a|²
     t = np.clip(along / length, 0.0, 1.0)
     square -= t * (2.0 * along - t * length)  # |p - a - t ab|²
     return np.sqrt(np.maximum(square.min(axis=1), 0.0))
+
+
+def _square_distances(points: np.ndarray, centres: np.ndarray) -> np.ndarray:
+    """(n, m) squared distances between ``points`` (n, 3) and ``centres`` (m, 3).
+
+    Coordinate by coordinate rather than by a matrix product: small products go
+    to a threaded BLAS, whose threads cost more than they save on a busy machine.
+    """
+    out = np.zeros((len(points), len(centres)))
+    for k in range(3):
+        gap = points[:, k, None] - centres[None, :, k]
+        out += gap * gap
+    return out
 
 
 def band_vertices(
@@ -487,9 +499,7 @@ def band_vertices(
     looped = np.flatnonzero(radii > 0)
     near = np.zeros(len(vertices), dtype=bool)
     if len(looped):
-        centre = joints[looped]
-        gap = np.einsum("ij,ij->i", vertices, vertices)[:, None] - 2.0 * (vertices @ centre.T)
-        gap += np.einsum("ij,ij->i", centre, centre)[None]
+        gap = _square_distances(vertices, joints[looped])
         near = np.any(gap < (BAND * radii[looped]) ** 2, axis=1)
     near[pairs.ravel()] = True
     return np.flatnonzero(near)
