@@ -479,12 +479,12 @@ def _nearest_bone(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarra
 
 
 def _square_distances(points: np.ndarray, centres: np.ndarray) -> np.ndarray:
-    """(n, m) squared distances between ``points`` (n, 3) and ``centres`` (m, 3).
+    """(n, m) squared distances between ``points`` (n, 3) and ``centres`` (m, 3), in their dtype.
 
     Coordinate by coordinate rather than by a matrix product: small products go
     to a threaded BLAS, whose threads cost more than they save on a busy machine.
     """
-    out = np.zeros((len(points), len(centres)))
+    out = np.zeros((len(points), len(centres)), dtype=np.result_type(points, centres))
     for k in range(3):
         gap = points[:, k, None] - centres[None, :, k]
         out += gap * gap
@@ -499,8 +499,8 @@ def band_vertices(
     looped = np.flatnonzero(radii > 0)
     near = np.zeros(len(vertices), dtype=bool)
     if len(looped):
-        gap = _square_distances(vertices, joints[looped])
-        near = np.any(gap < (BAND * radii[looped]) ** 2, axis=1)
+        gap = _square_distances(vertices.astype(np.float32), joints[looped].astype(np.float32))
+        near = np.any(gap < ((BAND * radii[looped]) ** 2).astype(np.float32), axis=1)
     near[pairs.ravel()] = True
     return np.flatnonzero(near)
 
