@@ -304,7 +304,8 @@ def ray_hits(
 
     Rays start at ``origins`` (R, 3) along unit ``directions`` (R, 3) and end after
     ``reach`` (R,) (may be inf). Hits closer than 1e-9 of the mesh's size are the
-    ray's own start and are skipped. Möller–Trumbore, over the triangles whose
+    ray's own start and are skipped; a ray through an edge hits both triangles
+    (this serves first hits, not crossing counts). Möller–Trumbore, over the triangles whose
     bounding box meets each ray's only.
 
     Returns
@@ -336,7 +337,9 @@ def ray_hits(
     v = np.einsum("ij,ij->i", d, qvec) * inv
     dist = np.einsum("ij,ij->i", e2, qvec) * inv
     tol = 1e-9 * span
-    hit = (det != 0.0) & (u >= 0) & (v >= 0) & (u + v <= 1) & (dist > tol) & (dist <= reach[r])
+    edge = 1e-9  # barycentric slack: a ray through a shared edge hits (on both sides)
+    hit = (det != 0.0) & (u >= -edge) & (v >= -edge) & (u + v <= 1 + edge)
+    hit &= (dist > tol) & (dist <= reach[r])
     return dist[hit], r[hit]
 
 
