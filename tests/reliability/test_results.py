@@ -18,6 +18,18 @@ from service.builds import Built, export_model, freeze, thaw
 FORMATS = list(export.FORMATS)
 
 
+def query(fmt: str) -> dict:
+    """The build query asking for ``fmt``: a rigged format is its plain one with ``rig``."""
+    form = export.FORMATS[fmt]
+    if form.rig_of is None:
+        return {"format": fmt}
+    return {
+        "format": form.rig_of,
+        "rig": "true",
+        **({"animation": form.animation} if form.animation else {}),
+    }
+
+
 def builds(service) -> float:
     return metric(service.metrics(), "procmod_builds_total")
 
@@ -37,7 +49,7 @@ def test_one_build_serves_every_format(server):
         other = httpx.post(
             f"{service.base}/api/recipes/human/model",
             json={"height": 1.7},
-            params={"format": fmt},
+            params=query(fmt),
             timeout=60,
         )
         assert other.content == reply.content
