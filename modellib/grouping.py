@@ -4,12 +4,35 @@ A polygon mesh is stored as CSR arrays: ``corners`` (C,) int64 holds the vertex
 of every face corner, face after face, and ``offsets`` (F + 1,) int64 marks
 where each face starts, so face ``f`` is ``corners[offsets[f]:offsets[f + 1]]``.
 The helpers here turn per-corner data into per-face data and back without a
-Python loop, and group integer keys by sorting.
+Python loop, and group integer keys by sorting. Where numpy's passes are the
+limit (a full sort where a counting sort does, many passes where one does), the
+work is one numba kernel over the same flat arrays (style rule 6): kernels take
+int64 and C-contiguous float64 arrays, are compiled for those signatures when
+this module is imported, and cache their machine code on disk.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit, types
+
+INDEX = types.Array(types.int64, 1, "C", readonly=True)
+"""numba type of a read-only (n,) int64 kernel argument (writable arrays pass too)."""
+FLAGS = types.Array(types.boolean, 1, "C", readonly=True)
+"""numba type of a read-only (n,) bool kernel argument."""
+POINTS = types.Array(types.float64, 2, "C", readonly=True)
+"""numba type of read-only (n, 3) float64 positions."""
+OUT_INDEX = types.int64[::1]
+"""numba type of an (n,) int64 array a kernel returns."""
+
+
+def kernel(signature):
+    """``numba.njit`` for one eager ``signature``, cached on disk, never fast-math.
+
+    Compiling (or loading from the cache) happens here, at import, so no call
+    pays for it; IEEE semantics are kept, so results match numpy's bit for bit.
+    """
+    return njit(signature, cache=True, nogil=True)
 
 
 def sizes_to_offsets(sizes: np.ndarray) -> np.ndarray:
@@ -47,6 +70,36 @@ def segment_any(mask: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     return np.logical_or.reduceat(mask, offsets[:-1])
 
 
+@kernel(types.float64(types.Array(types.float64, 1, "C", readonly=True), types.int64, types.int64))
+def pairwise_sum(values, start, num):  # pragma: no cover - compiled
+    """Sum of ``values[start:start + num]`` added in exactly numpy's pairwise order.
+
+    For kernels that must reproduce numpy's sums bit for bit: ``np.add.reduce`` (and
+    so `segment_sum`, whose segment ``[s, e)`` is ``values[s] + pairwise_sum(values,
+    s + 1, e - s - 1)``) adds short runs one by one from -0.0, runs up to 128 with
+    eight interleaved accumulators, and splits longer runs in two.
+    """
+    if num < 8:
+        res = -0.0
+        for i in range(start, start + num):
+            res += values[i]
+        return res
+    if num <= 128:
+        r = values[start : start + 8].copy()
+        i = 8
+        while i < num - num % 8:
+            for j in range(8):
+                r[j] += values[start + i + j]
+            i += 8
+        res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+        for i in range(i, num):
+            res += values[start + i]
+        return res
+    half = num // 2
+    half -= half % 8
+    return pairwise_sum(values, start, half) + pairwise_sum(values, start + half, num - half)
+
+
 def stable_argsort(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Stable sort of non-negative int64 keys (n,).
 
@@ -66,6 +119,83 @@ def stable_argsort(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return order, packed
     order = np.argsort(keys, kind="stable")
     return order, keys[order]
+
+
+def edge_groups(
+    corners: np.ndarray, offsets: np.ndarray, num_vertices: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Group the half-edges of CSR faces by undirected edge.
+
+    Half-edge ``c`` runs from ``corners[c]`` to the next corner of its face. The
+    result is exactly the stable sort of the keys ``min * V + max``, found by a
+    counting sort on ``min`` and an insertion sort of each bucket (about a
+    vertex's valence long) on ``max``: O(C), where a full sort is O(C log C).
+
+    Parameters
+    ----------
+    corners : (C,) int64 vertex of each corner, in ``[0, num_vertices)``
+    offsets : (F + 1,) int64 CSR face offsets
+    num_vertices : int
+
+    Returns
+    -------
+    order : (C,) int64 half-edges sorted by edge key, ties by index
+    first : (E,) int64 position in ``order`` of each edge's first half-edge
+    counts : (E,) int64 half-edges per edge; ``order[first[e]:first[e] + counts[e]]``
+        are edge ``e``'s, and edges are numbered in key order
+    """
+    return _edge_groups(corners, offsets, num_vertices)
+
+
+@kernel(types.UniTuple(OUT_INDEX, 3)(INDEX, INDEX, types.int64))
+def _edge_groups(corners, offsets, num_vertices):  # pragma: no cover - compiled
+    num = len(corners)
+    start = np.zeros(num_vertices + 1, np.int64)
+    for f in range(len(offsets) - 1):
+        lo, hi = offsets[f], offsets[f + 1]
+        for c in range(lo, hi):
+            start[min(corners[c], corners[c + 1 if c + 1 < hi else lo]) + 1] += 1
+    for v in range(num_vertices):
+        start[v + 1] += start[v]
+    fill = start[:-1].copy()
+    order = np.empty(num, np.int64)
+    high = np.empty(num, np.int64)  # max vertex of order[i]
+    for f in range(len(offsets) - 1):  # stable scatter by min vertex
+        lo, hi = offsets[f], offsets[f + 1]
+        for c in range(lo, hi):
+            a, b = corners[c], corners[c + 1 if c + 1 < hi else lo]
+            i = fill[min(a, b)]
+            fill[min(a, b)] += 1
+            order[i] = c
+            high[i] = max(a, b)
+    num_edges = 0
+    for v in range(num_vertices):  # stable sort of each bucket by max vertex
+        lo, hi = start[v], start[v + 1]
+        if hi - lo > 32:  # a pole: merge sort instead of a quadratic insertion sort
+            by = np.argsort(high[lo:hi], kind="mergesort")
+            order[lo:hi] = order[lo:hi][by]
+            high[lo:hi] = high[lo:hi][by]
+        else:
+            for i in range(lo + 1, hi):
+                c, key = order[i], high[i]
+                j = i - 1
+                while j >= lo and high[j] > key:
+                    order[j + 1], high[j + 1] = order[j], high[j]
+                    j -= 1
+                order[j + 1], high[j + 1] = c, key
+        for i in range(lo, hi):
+            num_edges += i == lo or high[i] != high[i - 1]
+    first = np.empty(num_edges, np.int64)
+    counts = np.empty(num_edges, np.int64)
+    e = -1
+    for v in range(num_vertices):
+        for i in range(start[v], start[v + 1]):
+            if i == start[v] or high[i] != high[i - 1]:
+                e += 1
+                first[e] = i
+                counts[e] = 0
+            counts[e] += 1
+    return order, first, counts
 
 
 def select_segments(offsets: np.ndarray, keep: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

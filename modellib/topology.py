@@ -3,7 +3,8 @@
 `Topology` is computed once per geometry (the `Model` caches it) from
 ``corners`` (C,) and ``offsets`` (F + 1,). Half-edge ``c`` runs from corner
 ``c`` to the next corner of its face. Everything is computed with sort-and-diff
-over integer edge keys, never with a loop over faces.
+over integer edge keys (a counting sort in `grouping.edge_groups`), never with a
+Python loop over faces.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+from numba import types
 
 from . import grouping
 from .errors import NonManifoldError, OrientationError
@@ -47,27 +49,18 @@ class Topology:
         return grouping.next_in_segment(self.offsets)
 
     @cached_property
-    def _edge_grouping(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Half-edges sorted by undirected edge key: ``(order (C,), first (E,), counts (E,))``."""
-        a = self.corners
-        b = self.corners[self.next_corner]
-        keys = np.minimum(a, b)
-        keys *= np.int64(self.num_vertices)
-        keys += np.maximum(a, b, out=b)
-        del b  # (C,): free before the sort's own buffers
-        order, sorted_keys = grouping.stable_argsort(keys)
-        starts = np.empty(len(keys), dtype=bool)
-        if len(keys):
-            starts[0] = True
-            np.not_equal(sorted_keys[1:], sorted_keys[:-1], out=starts[1:])
-        first = np.flatnonzero(starts)
-        counts = np.diff(first, append=len(keys))
-        return order, first, counts
+    def edge_groups(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Half-edges sorted by undirected edge key: ``(order (C,), first (E,), counts (E,))``.
+
+        Edge ``e``'s half-edges are ``order[first[e]:first[e] + counts[e]]``, ascending;
+        edges are numbered by their sorted vertex pair (see `grouping.edge_groups`).
+        """
+        return grouping.edge_groups(self.corners, self.offsets, self.num_vertices)
 
     @cached_property
     def edge_of_corner(self) -> np.ndarray:
         """(C,) int64 undirected edge id of half-edge c."""
-        order, _, counts = self._edge_grouping
+        order, _, counts = self.edge_groups
         edge_of_corner = np.empty(len(order), dtype=np.int64)
         edge_of_corner[order] = np.repeat(np.arange(len(counts), dtype=np.int64), counts)
         return edge_of_corner
@@ -75,7 +68,7 @@ class Topology:
     @cached_property
     def edge_face_count(self) -> np.ndarray:
         """(E,) int64 number of half-edges (faces) on each undirected edge."""
-        return self._edge_grouping[2]
+        return self.edge_groups[2]
 
     @property
     def num_edges(self) -> int:
@@ -84,7 +77,7 @@ class Topology:
     @cached_property
     def edges(self) -> np.ndarray:
         """(E, 2) int64 sorted vertex pairs of the undirected edges, in edge-id order."""
-        order, first, _ = self._edge_grouping
+        order, first, _ = self.edge_groups
         c = order[first]
         a = self.corners[c]
         b = self.corners[self.next_corner[c]]
@@ -93,7 +86,7 @@ class Topology:
     @cached_property
     def edge_corners(self) -> np.ndarray:
         """(E, 2) int64 the first two half-edges of each edge; -1 where an edge has one."""
-        order, first, counts = self._edge_grouping
+        order, first, counts = self.edge_groups
         out = np.full((len(first), 2), -1, dtype=np.int64)
         out[:, 0] = order[first]
         two = counts >= 2
@@ -103,7 +96,7 @@ class Topology:
     @cached_property
     def twin_pairs(self) -> tuple[np.ndarray, np.ndarray]:
         """``(a, b)`` (m,) int64 each: the two half-edges of every 2-face edge, in edge order."""
-        order, first, counts = self._edge_grouping
+        order, first, counts = self.edge_groups
         start = first[counts == 2]
         return order[start], order[start + 1]
 
@@ -228,28 +221,21 @@ class Topology:
         OrientationError
             The first such 2-face edge whose faces traverse it the same way.
         """
-        ec = self.edge_corners
-        tail = self.corners[ec[:, 0]]
-        head = self.corners[self.next_corner[ec[:, 0]]]
-        count = self.edge_face_count
-        scope = None if at_vertices is None else at_vertices[tail] | at_vertices[head]
-        wide = count > 2
-        if scope is not None:
-            wide &= scope
-        if wide.any():
-            e = int(np.argmax(wide))
-            raise NonManifoldError(
-                f"{param}: edge ({tail[e]}, {head[e]}) has {count[e]} faces (non-manifold)"
-            )
-        same = (count == 2) & (self.corners[ec[:, 1]] == tail)
-        if scope is not None:
-            same &= scope
-        if same.any():
-            e = int(np.argmax(same))
-            f1, f2 = self.face_of_corner[ec[e]]
+        order, first, counts = self.edge_groups
+        scope = np.zeros(0, bool) if at_vertices is None else np.ascontiguousarray(at_vertices)
+        wide, same = _bad_edges(self.corners, self.next_corner, order, first, counts, scope)
+        if wide >= 0 or same >= 0:
+            e = wide if wide >= 0 else same
+            h = order[first[e] : first[e] + 2]
+            tail, head = self.corners[h[0]], self.corners[self.next_corner[h[0]]]
+            if wide >= 0:
+                raise NonManifoldError(
+                    f"{param}: edge ({tail}, {head}) has {counts[e]} faces (non-manifold)"
+                )
+            f1, f2 = self.face_of_corner[h]
             raise OrientationError(
                 f"{param}: faces {f1} and {f2} traverse their shared edge "
-                f"({tail[e]}, {head[e]}) in the same direction"
+                f"({tail}, {head}) in the same direction"
             )
 
     def euler_characteristic(self) -> int:
@@ -262,6 +248,28 @@ class Topology:
         f = self.face_of_corner
         labels = grouping.connected_labels(self.num_faces, f[pairs[:, 0]], f[pairs[:, 1]])
         return int(labels.max()) + 1 if len(labels) else 0
+
+
+@grouping.kernel(
+    types.UniTuple(types.int64, 2)(
+        grouping.INDEX, grouping.INDEX, grouping.INDEX, grouping.INDEX, grouping.INDEX,
+        grouping.FLAGS,
+    )
+)
+def _bad_edges(corners, next_corner, order, first, counts, scope):  # pragma: no cover
+    """``(wide, same)``: the first edge (in ``scope``'s vertices, all when empty) with
+    more than two half-edges, and the first 2-half-edge one whose half-edges run the
+    same way; -1 for none. A wide edge ends the scan: it is reported first."""
+    same = -1
+    for e in range(len(first)):
+        h = order[first[e]]
+        if len(scope) and not (scope[corners[h]] or scope[corners[next_corner[h]]]):
+            continue
+        if counts[e] > 2:
+            return e, same
+        if same < 0 and counts[e] == 2 and corners[order[first[e] + 1]] == corners[h]:
+            same = e
+    return -1, same
 
 
 def face_area_vectors(vertices: np.ndarray, corners: np.ndarray, offsets: np.ndarray) -> np.ndarray:

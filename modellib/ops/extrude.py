@@ -6,16 +6,23 @@ boundary get one copy per fan of region faces around them (so two region faces
 touching only at a vertex stay vertex-manifold); vertices inside the region are
 moved in place. A closed component wholly inside the region has no boundary
 and is simply translated.
+
+The work is proportional to the region plus one pass over the mesh's corners:
+the region's twins come from a hash table of the half-edges at region vertices
+(numba kernels, style rule 6), not from the whole mesh's edge sort, and no
+output depends on edge ids.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
+from numba import types
 
+from .. import grouping
 from ..checks import region_mask, vector3
-from ..grouping import sizes_to_offsets
 from ..topology import Topology
 
 
@@ -64,7 +71,7 @@ def extrude_faces(
     offsets : (F + 1,) int64 CSR face offsets
     region : (F,) bool mask or (R,) int face indices of the faces to extrude
     vector : (3,) finite, non-zero displacement
-    topology : `Topology` of these faces, computed when None
+    topology : `Topology` of these faces; only consulted to name a bad edge
     diagonal : (F,) bool √2 flags of the faces (see `sqrt2_step`); None for none
 
     Returns
@@ -88,104 +95,315 @@ def extrude_faces(
         A region edge is traversed in the same direction by both of its faces.
     """
     d = vector3(vector, "vector")
+    vertices = np.ascontiguousarray(vertices, dtype=np.float64)
+    corners = np.ascontiguousarray(corners, dtype=np.int64)
+    offsets = np.ascontiguousarray(offsets, dtype=np.int64)
     num_vertices = len(vertices)
     num_faces = len(offsets) - 1
-    in_region = region_mask(region, num_faces)
-    topo = Topology(num_vertices, corners, offsets) if topology is None else topology
-
-    face = topo.face_of_corner
-    nxt = topo.next_corner
-    twin = topo.twin
-    region_corner = in_region[face]
-    rc = np.flatnonzero(region_corner)
-    v_rc = corners[rc]
-    t = twin[rc]
-    has_twin = t >= 0
-    at_region = np.zeros(num_vertices, dtype=bool)
-    at_region[v_rc] = True
-    topo.check_edges("region", at_region)
-
-    # boundary half-edges: region corners whose edge has no region face on the other side
-    twin_face = face[t]
-    interior = has_twin & in_region[twin_face]
-    boundary = rc[~interior]
+    in_region = np.ascontiguousarray(region_mask(region, num_faces))
+    slot, split, num_rc = _scope(corners, offsets, in_region, num_vertices)
+    local = _region_twins(corners, offsets, in_region, slot, num_rc)
+    if local.bad:  # an edge with 3+ faces or a same-way pair: let the edge sort name it
+        topo = Topology(num_vertices, corners, offsets) if topology is None else topology
+        topo.check_edges("region", slot >= 0)
+    boundary = local.twin < 0
+    border = local.corner[boundary]
     # A vertex on a boundary half-edge or also used by a non-region face (a bowtie)
     # stays where it is, and each fan of region corners around it (a run joined by
     # region-interior edges) gets its own displaced copy; every other region vertex
     # is moved in place.
-    split = np.zeros(num_vertices, dtype=bool)
-    split[corners[~region_corner]] = True
-    split[corners[boundary]] = True
-    copy = split[v_rc]
-    copied = rc[copy]
-    fan_mask = np.zeros(len(corners), dtype=bool)
-    fan_mask[copied] = True
-    _, first, inverse = np.unique(topo.fan_roots(fan_mask), return_index=True, return_inverse=True)
-    num_sides = len(boundary)
-    out_corners = np.empty(len(corners) + 4 * num_sides, dtype=np.int64)
-    new_corners = out_corners[: len(corners)]
-    new_corners[:] = corners
-    new_corners[copied] = num_vertices + inverse
-    moved = np.zeros(num_vertices, dtype=bool)
-    moved[v_rc[~copy]] = True
-    new_vertices = np.concatenate([vertices, vertices[corners[copied[first]]] + d])
-    np.add(vertices, d, out=new_vertices[:num_vertices], where=moved[:, None])
-
-    after = nxt[boundary]
+    split[corners[border]] = True
+    fan = _fan_ids(local.next, local.twin, split[corners[local.corner]])
+    out_vertices, out_corners = _displace(vertices, corners, local.corner, fan, d, 4 * len(border))
+    after = local.corner[local.next[boundary]]
+    num_sides = len(border)
     sides = out_corners[len(corners) :].reshape(num_sides, 4)
-    sides[:, 0] = corners[boundary]
+    sides[:, 0] = corners[border]
     sides[:, 1] = corners[after]
-    sides[:, 2] = new_corners[after]
-    sides[:, 3] = new_corners[boundary]
-    out_offsets = np.concatenate(
-        [offsets, offsets[-1] + 4 * np.arange(1, num_sides + 1, dtype=np.int64)]
-    )
+    sides[:, 2] = out_corners[after]
+    sides[:, 3] = out_corners[border]
+    caps = np.flatnonzero(in_region)
+    parents = np.empty(num_faces + num_sides, np.int64)
+    parents[:num_faces] = np.arange(num_faces, dtype=np.int64)
+    parents[num_faces:] = caps[local.face[boundary]]
+    out_diagonal = np.zeros(num_faces + num_sides, bool)
+    if diagonal is not None:
+        out_diagonal[:num_faces] = diagonal
     return ExtrudeResult(
-        vertices=new_vertices,
+        vertices=out_vertices,
         corners=out_corners,
-        offsets=out_offsets,
-        parents=np.concatenate([np.arange(num_faces, dtype=np.int64), face[boundary]]),
-        diagonal=np.concatenate(
-            [np.zeros(num_faces, bool) if diagonal is None else diagonal, np.zeros(num_sides, bool)]
+        offsets=np.concatenate(
+            [offsets, offsets[-1] + 4 * np.arange(1, num_sides + 1, dtype=np.int64)]
         ),
-        caps=np.flatnonzero(in_region),
+        parents=parents,
+        diagonal=out_diagonal,
+        caps=caps,
         sides=np.arange(num_faces, num_faces + num_sides, dtype=np.int64),
-        translated_components=_closed_pieces(
-            in_region, np.diff(offsets), twin_face, interior & (rc < t), face[boundary]
-        ),
+        translated_components=_closed_pieces(local.face, local.twin, boundary, len(caps)),
     )
 
 
-def _closed_pieces(
-    in_region: np.ndarray,
-    sizes: np.ndarray,
-    twin_face: np.ndarray,
-    links: np.ndarray,
-    touched: np.ndarray,
-) -> int:
+@grouping.kernel(
+    types.Tuple((types.int32[::1], types.boolean[::1], types.int64))(
+        grouping.INDEX, grouping.INDEX, grouping.FLAGS, types.int64
+    )
+)
+def _scope(corners, offsets, in_region, num_vertices):  # pragma: no cover - compiled
+    """``(slot, split, K)``: a compact number (V,) for each vertex of a region face (-1
+    for the others), the vertices (V,) of the other faces, and the region corner count."""
+    slot = np.full(num_vertices, -1, np.int32)
+    split = np.zeros(num_vertices, np.bool_)
+    num, num_slots = 0, 0
+    for f in range(len(in_region)):
+        lo, hi = offsets[f], offsets[f + 1]
+        if not in_region[f]:
+            for c in range(lo, hi):
+                split[corners[c]] = True
+            continue
+        num += hi - lo
+        for c in range(lo, hi):
+            if slot[corners[c]] < 0:
+                slot[corners[c]] = num_slots
+                num_slots += 1
+    return slot, split, num
+
+
+class _Local(NamedTuple):
+    """The region's corners (K,), ascending, and their links, by local index."""
+
+    corner: np.ndarray  # (K,) corner id
+    next: np.ndarray  # (K,) local index of the next corner of the same face
+    face: np.ndarray  # (K,) local index of the face (among the region's, ascending)
+    twin: np.ndarray  # (K,) local index of the opposite half-edge when its face is in the
+    # region (a region-interior edge), else -1 (a region-boundary half-edge)
+    bad: bool  # an edge at a region vertex has 3+ half-edges, or 2 running the same way
+
+
+@grouping.kernel(
+    types.int64(types.Array(types.int32, 1, "C", readonly=True), types.int64, types.int64)
+)
+def _bucket(slot, a, b):  # pragma: no cover - compiled
+    """The bucket of half-edge a -> b: the slot of its region end, the lower one's if both."""
+    if slot[a] >= 0 and (slot[b] < 0 or a < b):
+        return slot[a]
+    return slot[b]
+
+
+@grouping.kernel(
+    types.boolean(types.int64[::1], types.int64[::1], types.int64, types.int64, types.int64[::1])
+)
+def _match(far, owner, lo, hi, twin):  # pragma: no cover - compiled
+    """Sort bucket ``[lo, hi)`` by far end and pair equal ones into ``twin``; True when an
+    edge has 3+ half-edges or two leaving the same end (the mesh is bad)."""
+    if hi - lo > 32:  # a pole: merge sort instead of a quadratic insertion sort
+        by = np.argsort(far[lo:hi] >> 1, kind="mergesort")
+        far[lo:hi] = far[lo:hi][by]
+        owner[lo:hi] = owner[lo:hi][by]
+    else:
+        for i in range(lo + 1, hi):
+            key, who = far[i], owner[i]
+            j = i - 1
+            while j >= lo and far[j] >> 1 > key >> 1:
+                far[j + 1], owner[j + 1] = far[j], owner[j]
+                j -= 1
+            far[j + 1], owner[j + 1] = key, who
+    i = lo
+    while i < hi:
+        j = i + 1
+        while j < hi and far[j] >> 1 == far[i] >> 1:
+            j += 1
+        if j - i > 2 or (j - i == 2 and far[i] == far[i + 1]):
+            return True
+        if j - i == 2 and owner[i] >= 0 and owner[i + 1] >= 0:
+            twin[owner[i]], twin[owner[i + 1]] = owner[i + 1], owner[i]
+        i = j
+    return False
+
+
+def _region_twins(corners, offsets, in_region, slot, num_corners) -> _Local:
+    return _Local(*_twins(corners, offsets, in_region, slot, num_corners))
+
+
+@grouping.kernel(
+    types.Tuple((grouping.OUT_INDEX,) * 4 + (types.boolean,))(
+        grouping.INDEX,
+        grouping.INDEX,
+        grouping.FLAGS,
+        types.Array(types.int32, 1, "C", readonly=True),
+        types.int64,
+    )
+)
+def _twins(corners, offsets, in_region, slot, num_corners):  # pragma: no cover - compiled
+    """`_Local` of the region. Every half-edge with an end at a region vertex is put in
+    the bucket of that end (of the lower-numbered end when both are), by a counting sort
+    over the compact numbers ``slot``; twins are then equal far ends in one bucket."""
+    num_slots = 0
+    for v in slot:
+        num_slots = max(num_slots, v + 1)
+    start = np.zeros(num_slots + 1, np.int64)
+    for f in range(len(in_region)):
+        lo, hi = offsets[f], offsets[f + 1]
+        for c in range(lo, hi):
+            a, b = corners[c], corners[c + 1 if c + 1 < hi else lo]
+            if slot[a] >= 0 or slot[b] >= 0:
+                start[_bucket(slot, a, b) + 1] += 1
+    for i in range(num_slots):
+        start[i + 1] += start[i]
+    fill = start[:-1].copy()
+    far = np.empty(start[-1], np.int64)  # 2 * far end + (the half-edge leaves the bucket's)
+    owner = np.empty(start[-1], np.int64)  # local index, -1 outside the region
+    corner = np.empty(num_corners, np.int64)
+    nxt = np.empty(num_corners, np.int64)
+    face = np.empty(num_corners, np.int64)
+    k, r = 0, 0
+    for f in range(len(in_region)):
+        lo, hi = offsets[f], offsets[f + 1]
+        for c in range(lo, hi):
+            a, b = corners[c], corners[c + 1 if c + 1 < hi else lo]
+            if slot[a] < 0 and slot[b] < 0:
+                continue
+            at = _bucket(slot, a, b)
+            i = fill[at]
+            fill[at] += 1
+            out_of = slot[a] == at
+            far[i] = 2 * (b if out_of else a) + out_of
+            owner[i] = k + c - lo if in_region[f] else -1
+        if in_region[f]:
+            for c in range(lo, hi):
+                corner[k + c - lo] = c
+                nxt[k + c - lo] = k + c + 1 - lo if c + 1 < hi else k
+                face[k + c - lo] = r
+            k, r = k + hi - lo, r + 1
+    twin = np.full(num_corners, -1, np.int64)
+    bad = False
+    for at in range(num_slots):
+        bad |= _match(far, owner, start[at], start[at + 1], twin)
+    return corner, nxt, face, twin, bad
+
+
+@grouping.kernel(grouping.OUT_INDEX(grouping.INDEX, grouping.INDEX, grouping.FLAGS))
+def _fan_ids(nxt, twin, copy):  # pragma: no cover - compiled
+    """(K,) the copy each region corner's vertex gets, -1 where it moves in place.
+
+    Corner l at vertex v, on half-edge v -> w, links to the corner at v after its
+    twin w -> v (``nxt[twin[l]]``) when both are copied: the links form paths and
+    cycles, the fans. A fan's root is its path's last corner, or its cycle's smallest;
+    copies are numbered by ascending root (`Topology.fan_roots`, on local indices).
+    """
+    num = len(nxt)
+    root = np.full(num, -1, np.int64)
+    path = np.empty(num, np.int64)
+    for start in range(num):
+        if not copy[start] or root[start] >= 0:
+            continue
+        length, node, found = 0, start, -1
+        while True:
+            path[length] = node
+            length += 1
+            t = twin[node]
+            succ = nxt[t] if t >= 0 and copy[nxt[t]] else node
+            if succ == node:  # the path's end
+                found = node
+                break
+            if root[succ] >= 0:  # joins a walked path
+                found = root[succ]
+                break
+            if succ == start:  # a cycle: its smallest corner
+                found = start
+                for i in range(length):
+                    found = min(found, path[i])
+                break
+            node = succ
+        for i in range(length):
+            root[path[i]] = found
+    is_root = np.zeros(num, np.bool_)
+    for i in range(num):
+        if root[i] >= 0:
+            is_root[root[i]] = True
+    rank = np.empty(num, np.int64)
+    n = 0
+    for i in range(num):
+        rank[i] = n
+        n += is_root[i]
+    fan = np.full(num, -1, np.int64)
+    for i in range(num):
+        if root[i] >= 0:
+            fan[i] = rank[root[i]]
+    return fan
+
+
+@grouping.kernel(
+    types.Tuple((types.float64[:, ::1], grouping.OUT_INDEX))(
+        grouping.POINTS,
+        grouping.INDEX,
+        grouping.INDEX,
+        grouping.INDEX,
+        types.Array(types.float64, 1, "C", readonly=True),
+        types.int64,
+    )
+)
+def _displace(vertices, corners, local_corner, fan, d, extra):  # pragma: no cover
+    """The vertices (V + copies, 3) and corners (C + ``extra``,) after the move: a
+    region vertex without copies moves by ``d``; copy i sits at its vertex plus ``d``,
+    and the copied corners point at it (``V + i``)."""
+    num_vertices = len(vertices)
+    num_copies = 0
+    for i in range(len(fan)):
+        num_copies = max(num_copies, fan[i] + 1)
+    out = np.empty((num_vertices + num_copies, 3))
+    out[:num_vertices] = vertices
+    out_corners = np.empty(len(corners) + extra, np.int64)
+    out_corners[: len(corners)] = corners
+    moved = np.zeros(num_vertices, np.bool_)
+    for i in range(len(fan)):
+        v = corners[local_corner[i]]
+        if fan[i] < 0:
+            if not moved[v]:
+                moved[v] = True
+                for k in range(3):
+                    out[v, k] = vertices[v, k] + d[k]
+        else:
+            out_corners[local_corner[i]] = num_vertices + fan[i]
+            for k in range(3):
+                out[num_vertices + fan[i], k] = vertices[v, k] + d[k]
+    return out, out_corners
+
+
+@grouping.kernel(types.int64(grouping.INDEX, grouping.INDEX, grouping.FLAGS, types.int64))
+def _closed_pieces(face, twin, boundary, num_faces):  # pragma: no cover - compiled
     """Number of edge-connected region pieces without a boundary half-edge.
 
-    ``sizes`` (F,) are the face sizes; per region corner (K,, ascending),
-    ``twin_face`` is the face across its edge and ``links`` marks one half-edge
-    of each region-interior edge; ``touched`` lists the faces with a boundary
-    half-edge. When every region face is touched there is no piece without
-    boundary and no graph search is needed.
+    ``face`` (K,) and ``twin`` (K,) are `_Local`'s, ``boundary`` (K,) marks the
+    boundary half-edges and ``num_faces`` counts the region's faces; a union-find
+    over the region-interior edges joins the faces.
     """
-    from scipy.sparse import csr_array
-    from scipy.sparse.csgraph import connected_components
-
-    deep = in_region.copy()
-    deep[touched] = False
-    if not deep.any():
+    touched = np.zeros(num_faces, np.bool_)
+    for i in range(len(face)):
+        if boundary[i]:
+            touched[face[i]] = True
+    deep = False
+    for f in range(num_faces):
+        deep |= not touched[f]
+    if not deep:  # every face has a boundary half-edge
         return 0
-    region_faces = np.flatnonzero(in_region)
-    num = len(region_faces)
-    local = np.empty(len(in_region), dtype=np.int64)
-    local[region_faces] = np.arange(num, dtype=np.int64)
-    rows = np.repeat(np.arange(num, dtype=np.int64), sizes[region_faces])[links]
-    indptr = sizes_to_offsets(np.bincount(rows, minlength=num))
-    graph = csr_array((np.ones(len(rows)), local[twin_face[links]], indptr), shape=(num, num))
-    num_pieces, piece = connected_components(graph, directed=False)
-    bounded = np.zeros(num_pieces, dtype=bool)
-    bounded[piece[local[touched]]] = True
-    return int(num_pieces - np.count_nonzero(bounded))
+    parent = np.arange(num_faces)
+    for i in range(len(face)):
+        if twin[i] > i:
+            a, b = face[i], face[twin[i]]
+            while parent[a] != a:
+                parent[a] = parent[parent[a]]
+                a = parent[a]
+            while parent[b] != b:
+                parent[b] = parent[parent[b]]
+                b = parent[b]
+            parent[max(a, b)] = min(a, b)
+    bounded = np.zeros(num_faces, np.bool_)
+    for f in range(num_faces):
+        a = f
+        while parent[a] != a:
+            a = parent[a]
+        bounded[a] |= touched[f]
+    pieces = 0
+    for f in range(num_faces):
+        pieces += parent[f] == f and not bounded[f]
+    return pieces

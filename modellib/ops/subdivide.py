@@ -16,9 +16,9 @@ import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from numbers import Real
-from typing import NamedTuple
 
 import numpy as np
+from numba import types
 
 from .. import grouping
 from ..checks import count, region_mask
@@ -100,112 +100,134 @@ def sqrt2_step(
     """
     s = check_smoothness(smoothness)
     weights = check_beta(beta)
-    vertices = np.asarray(vertices, dtype=np.float64)
+    vertices = np.ascontiguousarray(vertices, dtype=np.float64)
     if vertices.ndim != 2 or vertices.shape[1] != 3:
         raise InvalidMeshError(f"vertices: expected shape (V, 3), got {vertices.shape}")
-    corners = np.asarray(corners, dtype=np.int64)
-    offsets = np.asarray(offsets, dtype=np.int64)
+    corners = np.ascontiguousarray(corners, dtype=np.int64)
+    offsets = np.ascontiguousarray(offsets, dtype=np.int64)
     num_vertices = len(vertices)
     num_faces = len(offsets) - 1
     topo = Topology(num_vertices, corners, offsets) if topology is None else topology
     sizes = np.diff(offsets)
     diagonal = _check_diagonal(diagonal, sizes)
     in_r = _region_mask(region, num_faces)
-    h0, h1, two, a0, b0 = _checked_edges(topo, sizes)
-    regions = _split_by_region(topo, offsets, in_r)
-    faces = _new_faces(topo, in_r, (h0, h1, two, a0, b0), num_vertices)
+    _check_faces(topo, sizes)
     if in_r is None:
-        out_corners, out_offsets = faces.corners, faces.offsets
-    else:
-        out_corners = np.concatenate([corners[regions.kept_corner], faces.corners])
-        kept_offsets = regions.kept_offsets
-        out_offsets = np.concatenate([kept_offsets, kept_offsets[-1] + faces.offsets[1:]])
-    kept = regions.kept_faces
-    parents = np.empty((len(kept) + len(faces.face), 2), dtype=np.int64)
-    parents[: len(kept)] = kept[:, None]
-    parents[len(kept) :, 0] = faces.face
-    parents[len(kept) :, 1] = faces.other
-    out_vertices = _new_positions(
-        vertices, topo, in_r, diagonal, regions, _boundary_vertices(topo, h0[~two]), s, weights
-    )
-    out_diagonal = np.concatenate([diagonal[kept], faces.quad])
-    return Sqrt2Result(out_vertices, out_corners, out_offsets, parents, out_diagonal)
-
-
-class _Regions(NamedTuple):
-    """R's faces and the kept faces (outside R) as CSR selections of the input."""
-
-    r_corner: np.ndarray | slice  # (C_R,) corners of R's faces, in order
-    r_offsets: np.ndarray  # (|R| + 1,)
-    kept_faces: np.ndarray  # (F - |R|,) ascending
-    kept_corner: np.ndarray  # corners of the kept faces, in order
-    kept_offsets: np.ndarray
-
-
-def _split_by_region(topo: Topology, offsets: np.ndarray, in_r: np.ndarray | None) -> _Regions:
-    if in_r is None:
-        none = np.empty(0, np.int64)
-        return _Regions(slice(None), offsets, none, none, np.zeros(1, np.int64))
-    r_corner, r_offsets = grouping.select_segments(offsets, in_r)
-    kept_corner, kept_offsets = grouping.select_segments(offsets, ~in_r)
-    return _Regions(r_corner, r_offsets, np.flatnonzero(~in_r), kept_corner, kept_offsets)
-
-
-class _EdgeFaces(NamedTuple):
-    """The faces one √2 step makes, one per edge touching R, in edge-key order."""
-
-    corners: np.ndarray  # (C_new,)
-    offsets: np.ndarray  # (n + 1,)
-    face: np.ndarray  # (n,) the R face holding the edge's emitted half-edge
-    other: np.ndarray  # (n,) the second parent (== face for a triangle)
-    quad: np.ndarray  # (n,) bool: a quad between two R faces
-
-
-def _new_faces(
-    topo: Topology, in_r: np.ndarray | None, edges: tuple[np.ndarray, ...], num_vertices: int
-) -> _EdgeFaces:
-    """The quad ``(a, p_F2, b, p_F1)`` or triangle ``(a, b, p_F)`` of every edge touching R.
-
-    ``edges`` is `_checked_edges`'s ``(h0, h1, two, a0, b0)``; face points are numbered
-    from ``num_vertices`` in the order of R's faces.
-    """
-    h0, h1, two, a0, b0 = edges
-    foc = topo.face_of_corner
-    num_faces = topo.num_faces
-    if in_r is None:
-        face_point = np.arange(num_vertices, num_vertices + num_faces, dtype=np.int64)
-        emit = slice(None)
-        quad = two
-        h, a, b = h0, a0, b0
+        face_point, kept = np.zeros(0, np.int64), np.zeros(0, np.int64)
     else:
         face_point = np.full(num_faces, -1, dtype=np.int64)
         face_point[in_r] = num_vertices + np.arange(np.count_nonzero(in_r), dtype=np.int64)
-        r0 = in_r[foc[h0]]
-        r1 = two & in_r[foc[h1]]
-        emit = np.flatnonzero(r0 | r1)
-        quad = r0[emit] & r1[emit]
-        own = r0[emit]  # the R face holds h0 (a0 -> b0), else h1 (b0 -> a0)
-        h = np.where(own, h0[emit], h1[emit])
-        a = np.where(own, a0[emit], b0[emit])
-        b = np.where(own, b0[emit], a0[emit])
-    face = foc[h]
-    other = foc[h1[emit]]  # F2 of an interior-R edge (meaningless elsewhere)
-    p_own = face_point[face]
-    new = np.empty((len(face), 4), dtype=np.int64)
-    new[:, 0] = a
-    new[:, 3] = p_own
-    if quad.all():
-        new[:, 1] = face_point[other]
-        new[:, 2] = b
-        offsets = np.arange(0, 4 * len(face) + 1, 4, dtype=np.int64)
-        return _EdgeFaces(new.reshape(-1), offsets, face, other, quad)
-    # triangles (a, b, p_F): slot 1 holds b, slot 2 p_F, slot 3 is dropped
-    new[:, 1] = np.where(quad, face_point[other], b)
-    new[:, 2] = np.where(quad, b, p_own)
-    slot = np.ones(new.shape, dtype=bool)
-    slot[:, 3] = quad
-    offsets = grouping.sizes_to_offsets(3 + quad.astype(np.int64))
-    return _EdgeFaces(new[slot], offsets, face, np.where(quad, other, face), quad)
+        kept = np.flatnonzero(~in_r)
+    order, first, counts = topo.edge_groups
+    uniform = int(sizes[0]) if len(sizes) and np.all(sizes == sizes[0]) else 0
+    out_corners, out_offsets, parents, out_diagonal = _new_faces(
+        corners,
+        offsets,
+        order,
+        first,
+        counts,
+        face_point,
+        kept,
+        diagonal,
+        num_vertices,
+        uniform,
+        np.zeros(0, np.int64) if uniform else topo.face_of_corner,
+        np.zeros(0, np.int64) if uniform else topo.next_corner,
+    )
+    out_vertices = _new_positions(vertices, topo, in_r, diagonal, s, weights)
+    return Sqrt2Result(out_vertices, out_corners, out_offsets, parents, out_diagonal)
+
+
+@grouping.kernel(
+    types.Tuple(
+        (grouping.OUT_INDEX, grouping.OUT_INDEX, types.int64[:, ::1], types.boolean[::1])
+    )(
+        *(grouping.INDEX,) * 7,
+        grouping.FLAGS,
+        types.int64,
+        types.int64,
+        grouping.INDEX,
+        grouping.INDEX,
+    )
+)
+def _new_faces(
+    corners, offsets, order, first, counts, face_point, kept, diagonal, num_vertices, uniform,
+    face_of, nxt,
+):  # pragma: no cover - compiled
+    """The faces of one step: the ``kept`` faces (outside R) as they are, then one new
+    face per edge touching R, in edge order (`Topology.edge_groups`).
+
+    Edge e with first half-edge h0 (a -> b, in face F1) and, on a 2-face edge, second
+    h1 (in F2) makes the quad ``(a, p_F2, b, p_F1)`` when both faces are in R, else the
+    triangle ``(a, b, p_F)`` of its one R face F, ``a -> b`` being F's half-edge.
+    ``face_point`` (F,) numbers R's face points, -1 outside R; empty when R is every
+    face (face f's point is then ``V + f``). With faces of ``uniform`` corners each (0
+    when sizes differ) a corner's face and successor are arithmetic, else they come
+    from ``face_of`` and ``nxt`` (C,).
+
+    Returns
+    -------
+    corners (C',), offsets (F' + 1,), parents (F', 2) and √2 flags (F',) of the faces
+    """
+    every = len(face_point) == 0
+    num_new = 0
+    num_corners = 0
+    for f in kept:
+        num_corners += offsets[f + 1] - offsets[f]
+    for e in range(len(first)):
+        h0 = order[first[e]]
+        h1 = order[first[e] + 1] if counts[e] == 2 else h0
+        if every:
+            r0, r1 = True, counts[e] == 2
+        else:
+            r0 = face_point[h0 // uniform if uniform else face_of[h0]] >= 0
+            r1 = counts[e] == 2 and face_point[h1 // uniform if uniform else face_of[h1]] >= 0
+        if r0 or r1:
+            num_new += 1
+            num_corners += 4 if r0 and r1 else 3
+    out = np.empty(num_corners, np.int64)
+    out_offsets = np.empty(len(kept) + num_new + 1, np.int64)
+    parents = np.empty((len(kept) + num_new, 2), np.int64)
+    flags = np.zeros(len(kept) + num_new, np.bool_)
+    out_offsets[0] = 0
+    i = 0
+    for f in kept:
+        at = out_offsets[i]
+        for c in range(offsets[f], offsets[f + 1]):
+            out[at + c - offsets[f]] = corners[c]
+        out_offsets[i + 1] = at + offsets[f + 1] - offsets[f]
+        parents[i, 0], parents[i, 1], flags[i] = f, f, diagonal[f]
+        i += 1
+    for e in range(len(first)):
+        h0 = order[first[e]]
+        h1 = order[first[e] + 1] if counts[e] == 2 else h0
+        f0 = h0 // uniform if uniform else face_of[h0]
+        f1 = h1 // uniform if uniform else face_of[h1]
+        p0 = num_vertices + f0 if every else face_point[f0]
+        p1 = num_vertices + f1 if every else face_point[f1]
+        r0, r1 = p0 >= 0, counts[e] == 2 and p1 >= 0
+        if not (r0 or r1):
+            continue
+        a = corners[h0]
+        if uniform:
+            b = corners[h0 + 1 if (h0 + 1) % uniform else h0 + 1 - uniform]
+        else:
+            b = corners[nxt[h0]]
+        at = out_offsets[i]
+        if r0 and r1:
+            out[at], out[at + 1], out[at + 2], out[at + 3] = a, p1, b, p0
+            out_offsets[i + 1] = at + 4
+            parents[i, 0], parents[i, 1], flags[i] = f0, f1, True
+        else:  # a triangle on the R face's own half-edge
+            if r0:
+                own, point = f0, p0
+            else:
+                own, point, a, b = f1, p1, b, a
+            out[at], out[at + 1], out[at + 2] = a, b, point
+            out_offsets[i + 1] = at + 3
+            parents[i, 0], parents[i, 1] = own, own
+        i += 1
+    return out, out_offsets, parents, flags
 
 
 def _new_positions(
@@ -213,46 +235,94 @@ def _new_positions(
     topo: Topology,
     in_r: np.ndarray | None,
     diagonal: np.ndarray,
-    regions: _Regions,
-    on_boundary: np.ndarray,
     s: float,
     weights: dict[int, float],
 ) -> np.ndarray:
     """(V + |R|, 3) the old vertices under the vertex rule, then R's face points.
 
-    ``on_boundary`` lists the vertices of the mesh-boundary edges, which stay put.
-    One pass per coordinate: the values at R's corners give the face sums and, read
-    at each corner's successor, the 1-ring sums of the vertex rule.
+    Vertices on a mesh-boundary edge or in a face outside R stay put. The sums add in
+    numpy's order (`grouping.segment_sum` for the face points, a per-vertex running sum
+    over R's corners for the 1-rings), so the result is the same to the last bit.
     """
-    corners, offsets = topo.corners, topo.offsets
-    num_vertices = len(vertices)
-    r_vertex = corners[regions.r_corner]
-    r_offsets = regions.r_offsets
-    r_sizes = np.diff(r_offsets)
-    r_next = topo.next_corner if in_r is None else grouping.next_in_segment(r_offsets)
-    out_vertices = np.empty((num_vertices + len(r_sizes), 3))
-    moved, points = out_vertices[:num_vertices], out_vertices[num_vertices:]
-    moved[:] = vertices
-    if s > 0.0:
-        fixed = np.concatenate([on_boundary, corners[regions.kept_corner]])
-        moving, keep_w, ring_w = _vertex_weights(r_vertex, fixed, num_vertices, s, weights)
-    for k in range(3):
-        coord = np.ascontiguousarray(vertices[:, k])
-        at_corner = coord.take(r_vertex)
-        points[:, k] = grouping.segment_sum(at_corner, r_offsets) / r_sizes
-        if s > 0.0:
-            ring = np.bincount(r_vertex, weights=at_corner.take(r_next), minlength=num_vertices)
-            moved[moving, k] = keep_w * coord[moving] + ring_w * ring[moving]
-    if s < 1.0:
-        r_faces = slice(None) if in_r is None else in_r
-        flat = np.flatnonzero(diagonal[r_faces])
-        if len(flat):
-            start = offsets[:-1][r_faces][flat]
-            mid = 0.5 * (
-                vertices.take(corners[start], axis=0) + vertices.take(corners[start + 2], axis=0)
-            )
-            points[flat] = mid if s == 0.0 else (1.0 - s) * mid + s * points[flat]
-    return out_vertices
+    order, first, counts = topo.edge_groups
+    h = order[first[counts == 1]]  # half-edges of the mesh boundary
+    on_boundary = np.zeros(0, np.int64)
+    if len(h):
+        on_boundary = np.concatenate([topo.corners[h], topo.corners[topo.next_corner[h]]])
+    table = np.full(max(weights, default=0) + 1, DEFAULT_BETA)
+    for valence_n, weight in weights.items():
+        table[valence_n] = weight
+    return _positions(
+        vertices,
+        topo.corners,
+        topo.offsets,
+        np.zeros(0, bool) if in_r is None else in_r,
+        diagonal,
+        on_boundary,
+        s,
+        table,
+    )
+
+
+@grouping.kernel(
+    types.float64[:, ::1](
+        grouping.POINTS, grouping.INDEX, grouping.INDEX, grouping.FLAGS, grouping.FLAGS,
+        grouping.INDEX, types.float64, types.Array(types.float64, 1, "C", readonly=True),
+    )
+)
+def _positions(vertices, corners, offsets, in_r, diagonal, on_boundary, s, table):  # pragma: no cover
+    """`_new_positions`'s work, one pass over R's corners; ``in_r`` empty for every face."""
+    num_vertices, num_faces = len(vertices), len(offsets) - 1
+    every = len(in_r) == 0
+    num_r = num_faces if every else 0
+    for f in range(len(in_r)):
+        num_r += in_r[f]
+    out = np.empty((num_vertices + num_r, 3))
+    ring = out[:num_vertices]  # holds the 1-ring sums until the vertex rule replaces them
+    ring[:] = 0.0
+    fixed = np.zeros(num_vertices, np.bool_)
+    fixed[on_boundary] = True
+    valence = np.zeros(num_vertices, np.int32)
+    buf = np.empty(8)
+    j = num_vertices
+    for f in range(num_faces):
+        lo, hi = offsets[f], offsets[f + 1]
+        if not (every or in_r[f]):
+            for c in range(lo, hi):
+                fixed[corners[c]] = True
+            continue
+        if len(buf) < hi - lo:
+            buf = np.empty(hi - lo)
+        for k in range(3):  # the centroid, as grouping.segment_sum adds it
+            if hi - lo <= 8:  # numpy's sum of a short run: the first, then the rest from -0.0
+                rest = -0.0
+                for c in range(lo + 1, hi):
+                    rest += vertices[corners[c], k]
+            else:
+                for c in range(lo, hi):
+                    buf[c - lo] = vertices[corners[c], k]
+                rest = grouping.pairwise_sum(buf, 1, hi - lo - 1)
+            out[j, k] = (vertices[corners[lo], k] + rest) / (hi - lo)
+            if s < 1.0 and diagonal[f]:  # blended with the midpoint of slots 0 and 2
+                mid = 0.5 * (vertices[corners[lo], k] + vertices[corners[lo + 2], k])
+                out[j, k] = mid if s == 0.0 else (1.0 - s) * mid + s * out[j, k]
+        j += 1
+        for c in range(lo, hi if s > 0.0 else lo):
+            v, u = corners[c], corners[c + 1 if c + 1 < hi else lo]
+            valence[v] += 1
+            for k in range(3):
+                ring[v, k] += vertices[u, k]
+    for v in range(num_vertices):  # (1 - s beta_n) v + (s beta_n / n) sum v_j, or kept
+        n = valence[v]
+        if s == 0.0 or n == 0 or fixed[v]:
+            for k in range(3):
+                ring[v, k] = vertices[v, k]
+            continue
+        w = s * (table[n] if n < len(table) else DEFAULT_BETA)
+        keep_w, ring_w = 1.0 - w, w / n
+        for k in range(3):
+            ring[v, k] = keep_w * vertices[v, k] + ring_w * ring[v, k]
+    return out
 
 
 def subdivide(
@@ -402,42 +472,6 @@ def check_beta(beta: Mapping[int, float] | None) -> dict[int, float]:
 # ---- helpers ------------------------------------------------------------------------
 
 
-def _boundary_vertices(topo: Topology, half_edges: np.ndarray) -> np.ndarray:
-    """(2 B,) int64 both end vertices of the given (B,) half-edges."""
-    return np.concatenate([topo.corners[half_edges], topo.corners[topo.next_corner[half_edges]]])
-
-
-def _vertex_weights(
-    tail: np.ndarray, fixed: np.ndarray, num_vertices: int, s: float, weights: dict[int, float]
-) -> tuple[np.ndarray | slice, np.ndarray, np.ndarray]:
-    """The vertices that move under the vertex rule and its two weights.
-
-    ``tail`` (H,) holds the start vertex of every half-edge of R's faces and ``fixed``
-    the vertices on a mesh boundary or in a face outside R. A vertex of R that is not
-    fixed moves: all its outgoing half-edges lie in R's faces, so their count is its
-    valence n and their heads summed give its full 1-ring ``Σ v_j``.
-
-    Returns
-    -------
-    moving : (M,) int64 vertex ids, or a full slice when every vertex moves
-    keep_w : (M,) float64 ``1 - s β_n``
-    ring_w : (M,) float64 ``s β_n / n``
-    """
-    valence = np.bincount(tail, minlength=num_vertices)
-    eligible = valence > 0
-    eligible[fixed] = False
-    moving = np.flatnonzero(eligible)
-    n = valence[moving]
-    table = np.full(int(n.max()) + 1 if len(n) else 1, DEFAULT_BETA)
-    for valence_n, weight in weights.items():
-        if valence_n < len(table):
-            table[valence_n] = weight
-    w = s * table[n]
-    if len(moving) == num_vertices:  # uniform on a closed mesh: no gathers needed
-        moving = slice(None)
-    return moving, 1.0 - w, w / n
-
-
 def _check_diagonal(diagonal: np.ndarray, sizes: np.ndarray) -> np.ndarray:
     diagonal = np.asarray(diagonal)
     if diagonal.dtype != bool or diagonal.shape != sizes.shape:
@@ -460,20 +494,10 @@ def _region_mask(region: np.ndarray | None, num_faces: int) -> np.ndarray | None
     return region_mask(region, num_faces)
 
 
-def _checked_edges(topo: Topology, sizes: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Validate the mesh and return, per edge, ``(h0, h1, two, a0, b0)``.
-
-    ``h0``/``h1`` are its first and second half-edge (``h1 == h0`` on a 1-face edge, so
-    it can be used as an index), ``two`` marks 2-face edges and half-edge ``h0`` runs
-    from vertex ``a0`` to ``b0``; after the checks, ``h1`` runs from ``b0`` to ``a0``.
-    """
+def _check_faces(topo: Topology, sizes: np.ndarray) -> None:
+    """Raise unless every face has 3 or more corners and every edge at most two faces,
+    traversed in opposite directions."""
     if len(sizes) and sizes.min() < 3:
         f = int(np.argmax(sizes < 3))
         raise InvalidFaceError(f"corners: face {f} has {sizes[f]} corners, fewer than 3")
     topo.check_edges("corners")
-    ec = topo.edge_corners
-    h0 = ec[:, 0]
-    two = topo.edge_face_count == 2
-    h1 = np.where(two, ec[:, 1], h0)
-    a0 = topo.corners[h0]
-    return h0, h1, two, a0, topo.corners[topo.next_corner[h0]]
