@@ -31,6 +31,9 @@ def kernel(signature):
 
     Compiling (or loading from the cache) happens here, at import, so no call
     pays for it; IEEE semantics are kept, so results match numpy's bit for bit.
+    Large outputs are allocated by numpy and passed in: numpy asks the kernel for
+    transparent huge pages, numba's allocator does not, and 4 KiB page faults
+    cost about as much as the kernels' own work at a million faces.
     """
     return njit(signature, cache=True, nogil=True)
 
@@ -144,32 +147,35 @@ def edge_groups(
     counts : (E,) int64 half-edges per edge; ``order[first[e]:first[e] + counts[e]]``
         are edge ``e``'s, and edges are numbered in key order
     """
-    return _edge_groups(corners, offsets, num_vertices)
+    order = np.empty(len(corners), np.int64)
+    high = np.empty(len(corners), np.int64)  # max vertex of order[i]
+    start = np.zeros(num_vertices + 2, np.int64)
+    num_edges = _sort_edges(corners, offsets, order, high, start)
+    first = np.empty(num_edges, np.int64)
+    counts = np.empty(num_edges, np.int64)
+    _edge_runs(high, start, first, counts)
+    return order, first, counts
 
 
-@kernel(types.UniTuple(OUT_INDEX, 3)(INDEX, INDEX, types.int64))
-def _edge_groups(corners, offsets, num_vertices):  # pragma: no cover - compiled
-    num = len(corners)
-    start = np.zeros(num_vertices + 1, np.int64)
+@kernel(types.int64(INDEX, INDEX, OUT_INDEX, OUT_INDEX, OUT_INDEX))
+def _sort_edges(corners, offsets, order, high, start):  # pragma: no cover - compiled
+    """Fill ``order`` and ``high`` (C,) sorted by (min, max) vertex; leave bucket v (of
+    min vertex v) at ``[start[v], start[v + 1])``; return the number of edges."""
     for f in range(len(offsets) - 1):
         lo, hi = offsets[f], offsets[f + 1]
         for c in range(lo, hi):
-            start[min(corners[c], corners[c + 1 if c + 1 < hi else lo]) + 1] += 1
-    for v in range(num_vertices):
-        start[v + 1] += start[v]
-    fill = start[:-1].copy()
-    order = np.empty(num, np.int64)
-    high = np.empty(num, np.int64)  # max vertex of order[i]
+            start[min(corners[c], corners[c + 1 if c + 1 < hi else lo]) + 2] += 1
+    for v in range(2, len(start)):
+        start[v] += start[v - 1]
     for f in range(len(offsets) - 1):  # stable scatter by min vertex
         lo, hi = offsets[f], offsets[f + 1]
         for c in range(lo, hi):
             a, b = corners[c], corners[c + 1 if c + 1 < hi else lo]
-            i = fill[min(a, b)]
-            fill[min(a, b)] += 1
-            order[i] = c
-            high[i] = max(a, b)
+            i = start[min(a, b) + 1]
+            start[min(a, b) + 1] += 1
+            order[i], high[i] = c, max(a, b)
     num_edges = 0
-    for v in range(num_vertices):  # stable sort of each bucket by max vertex
+    for v in range(len(start) - 2):  # stable sort of each bucket by max vertex
         lo, hi = start[v], start[v + 1]
         if hi - lo > 32:  # a pole: merge sort instead of a quadratic insertion sort
             by = np.argsort(high[lo:hi], kind="mergesort")
@@ -185,17 +191,20 @@ def _edge_groups(corners, offsets, num_vertices):  # pragma: no cover - compiled
                 order[j + 1], high[j + 1] = c, key
         for i in range(lo, hi):
             num_edges += i == lo or high[i] != high[i - 1]
-    first = np.empty(num_edges, np.int64)
-    counts = np.empty(num_edges, np.int64)
+    return num_edges
+
+
+@kernel(types.void(INDEX, INDEX, OUT_INDEX, OUT_INDEX))
+def _edge_runs(high, start, first, counts):  # pragma: no cover - compiled
+    """``first`` and ``counts`` (E,) of the runs of equal ``high`` in each bucket."""
     e = -1
-    for v in range(num_vertices):
+    for v in range(len(start) - 2):
         for i in range(start[v], start[v + 1]):
             if i == start[v] or high[i] != high[i - 1]:
                 e += 1
                 first[e] = i
                 counts[e] = 0
             counts[e] += 1
-    return order, first, counts
 
 
 def select_segments(offsets: np.ndarray, keep: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -222,8 +222,11 @@ class Topology:
             The first such 2-face edge whose faces traverse it the same way.
         """
         order, first, counts = self.edge_groups
-        scope = np.zeros(0, bool) if at_vertices is None else np.ascontiguousarray(at_vertices)
-        wide, same = _bad_edges(self.corners, self.next_corner, order, first, counts, scope)
+        if at_vertices is None:  # no scope: the heads are not needed
+            scope, nxt = np.zeros(0, bool), np.zeros(0, np.int64)
+        else:
+            scope, nxt = np.ascontiguousarray(at_vertices, dtype=bool), self.next_corner
+        wide, same = _bad_edges(self.corners, nxt, order, first, counts, scope)
         if wide >= 0 or same >= 0:
             e = wide if wide >= 0 else same
             h = order[first[e] : first[e] + 2]
@@ -257,9 +260,10 @@ class Topology:
     )
 )
 def _bad_edges(corners, next_corner, order, first, counts, scope):  # pragma: no cover
-    """``(wide, same)``: the first edge (in ``scope``'s vertices, all when empty) with
-    more than two half-edges, and the first 2-half-edge one whose half-edges run the
-    same way; -1 for none. A wide edge ends the scan: it is reported first."""
+    """``(wide, same)``: the first edge (at a vertex of ``scope``, every edge when it is
+    empty) with more than two half-edges, and the first 2-half-edge one whose
+    half-edges run the same way; -1 for none. A wide edge ends the scan: it is
+    reported first. ``next_corner`` is only read with a scope."""
     same = -1
     for e in range(len(first)):
         h = order[first[e]]

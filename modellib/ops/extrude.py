@@ -101,7 +101,7 @@ def extrude_faces(
     num_vertices = len(vertices)
     num_faces = len(offsets) - 1
     in_region = np.ascontiguousarray(region_mask(region, num_faces))
-    slot, split, num_rc = _scope(corners, offsets, in_region, num_vertices)
+    slot, num_rc = _scope(corners, offsets, in_region, num_vertices)
     local = _region_twins(corners, offsets, in_region, slot, num_rc)
     if local.bad:  # an edge with 3+ faces or a same-way pair: let the edge sort name it
         topo = Topology(num_vertices, corners, offsets) if topology is None else topology
@@ -112,9 +112,14 @@ def extrude_faces(
     # stays where it is, and each fan of region corners around it (a run joined by
     # region-interior edges) gets its own displaced copy; every other region vertex
     # is moved in place.
+    split = local.split
     split[corners[border]] = True
     fan = _fan_ids(local.next, local.twin, split[corners[local.corner]])
-    out_vertices, out_corners = _displace(vertices, corners, local.corner, fan, d, 4 * len(border))
+    out_vertices = np.empty((num_vertices + int(fan.max(initial=-1)) + 1, 3))
+    out_corners = np.empty(len(corners) + 4 * len(border), np.int64)
+    out_vertices[:num_vertices] = vertices
+    out_corners[: len(corners)] = corners
+    _displace(vertices, corners, local.corner, fan, d, out_vertices, out_corners)
     after = local.corner[local.next[boundary]]
     num_sides = len(border)
     sides = out_corners[len(corners) :].reshape(num_sides, 4)
@@ -144,28 +149,23 @@ def extrude_faces(
 
 
 @grouping.kernel(
-    types.Tuple((types.int32[::1], types.boolean[::1], types.int64))(
+    types.Tuple((types.int32[::1], types.int64))(
         grouping.INDEX, grouping.INDEX, grouping.FLAGS, types.int64
     )
 )
 def _scope(corners, offsets, in_region, num_vertices):  # pragma: no cover - compiled
-    """``(slot, split, K)``: a compact number (V,) for each vertex of a region face (-1
-    for the others), the vertices (V,) of the other faces, and the region corner count."""
+    """``(slot, K)``: a compact number (V,) for each vertex of a region face, -1 for the
+    others, and the number of region corners. Only the region's corners are read."""
     slot = np.full(num_vertices, -1, np.int32)
-    split = np.zeros(num_vertices, np.bool_)
     num, num_slots = 0, 0
     for f in range(len(in_region)):
-        lo, hi = offsets[f], offsets[f + 1]
-        if not in_region[f]:
-            for c in range(lo, hi):
-                split[corners[c]] = True
-            continue
-        num += hi - lo
-        for c in range(lo, hi):
-            if slot[corners[c]] < 0:
-                slot[corners[c]] = num_slots
-                num_slots += 1
-    return slot, split, num
+        if in_region[f]:
+            num += offsets[f + 1] - offsets[f]
+            for c in range(offsets[f], offsets[f + 1]):
+                if slot[corners[c]] < 0:
+                    slot[corners[c]] = num_slots
+                    num_slots += 1
+    return slot, num
 
 
 class _Local(NamedTuple):
@@ -176,6 +176,7 @@ class _Local(NamedTuple):
     face: np.ndarray  # (K,) local index of the face (among the region's, ascending)
     twin: np.ndarray  # (K,) local index of the opposite half-edge when its face is in the
     # region (a region-interior edge), else -1 (a region-boundary half-edge)
+    split: np.ndarray  # (V,) bool the region vertices also in faces outside the region
     bad: bool  # an edge at a region vertex has 3+ half-edges, or 2 running the same way
 
 
@@ -190,73 +191,101 @@ def _bucket(slot, a, b):  # pragma: no cover - compiled
 
 
 @grouping.kernel(
-    types.boolean(types.int64[::1], types.int64[::1], types.int64, types.int64, types.int64[::1])
+    types.boolean(types.int64[::1], types.int64[::1], types.int64[::1], types.int64[::1])
 )
-def _match(far, owner, lo, hi, twin):  # pragma: no cover - compiled
-    """Sort bucket ``[lo, hi)`` by far end and pair equal ones into ``twin``; True when an
-    edge has 3+ half-edges or two leaving the same end (the mesh is bad)."""
-    if hi - lo > 32:  # a pole: merge sort instead of a quadratic insertion sort
-        by = np.argsort(far[lo:hi] >> 1, kind="mergesort")
-        far[lo:hi] = far[lo:hi][by]
-        owner[lo:hi] = owner[lo:hi][by]
-    else:
-        for i in range(lo + 1, hi):
-            key, who = far[i], owner[i]
-            j = i - 1
-            while j >= lo and far[j] >> 1 > key >> 1:
-                far[j + 1], owner[j + 1] = far[j], owner[j]
-                j -= 1
-            far[j + 1], owner[j + 1] = key, who
-    i = lo
-    while i < hi:
-        j = i + 1
-        while j < hi and far[j] >> 1 == far[i] >> 1:
-            j += 1
-        if j - i > 2 or (j - i == 2 and far[i] == far[i + 1]):
-            return True
-        if j - i == 2 and owner[i] >= 0 and owner[i + 1] >= 0:
-            twin[owner[i]], twin[owner[i + 1]] = owner[i + 1], owner[i]
-        i = j
+def _match(far, owner, start, twin):  # pragma: no cover - compiled
+    """Pair the half-edges of equal far end in each bucket ``[start[i], start[i + 1])``
+    into ``twin``; True when an edge has 3+ half-edges or two leaving the same end."""
+    for at in range(len(start) - 1):
+        lo, hi = start[at], start[at + 1]
+        if hi - lo > 32:  # a pole: sorted by far end, instead of comparing every pair
+            by = np.argsort(far[lo:hi] >> 1, kind="mergesort")
+            far[lo:hi] = far[lo:hi][by]
+            owner[lo:hi] = owner[lo:hi][by]
+        for i in range(lo, hi):
+            if far[i] < 0:  # already paired
+                continue
+            mate = -1
+            for j in range(i + 1, hi):
+                if far[j] >> 1 == far[i] >> 1:
+                    if mate >= 0 or far[j] == far[i]:
+                        return True
+                    mate = j
+                elif hi - lo > 32:
+                    break
+            if mate >= 0:
+                if owner[i] >= 0 and owner[mate] >= 0:
+                    twin[owner[i]], twin[owner[mate]] = owner[mate], owner[i]
+                far[mate] = -1
     return False
 
 
-def _region_twins(corners, offsets, in_region, slot, num_corners) -> _Local:
-    return _Local(*_twins(corners, offsets, in_region, slot, num_corners))
+def _region_twins(
+    corners: np.ndarray, offsets: np.ndarray, in_region: np.ndarray, slot: np.ndarray, num: int
+) -> _Local:
+    """`_Local` of the region's ``num`` corners, ``slot`` being `_scope`'s numbering.
+
+    Every half-edge with an end at a region vertex goes into the bucket of that end
+    (of the lower-numbered end when both are), by a counting sort over the compact
+    numbers ``slot``; twins are then equal far ends in one bucket.
+    """
+    start = np.zeros(int(slot.max()) + 2, np.int64)
+    split = np.zeros(len(slot), bool)
+    touching = np.zeros(len(in_region), bool)
+    _count_buckets(corners, offsets, in_region, slot, start, split, touching)
+    far = np.empty(start[-1], np.int64)
+    owner = np.empty(start[-1], np.int64)
+    local = (np.empty(num, np.int64), np.empty(num, np.int64), np.empty(num, np.int64))
+    _fill_buckets(corners, offsets, in_region, slot, touching, start, far, owner, *local)
+    twin = np.full(num, -1, np.int64)
+    bad = _match(far, owner, start, twin)
+    return _Local(*local, twin, split, bad)
+
+
+_SLOTS = types.Array(types.int32, 1, "C", readonly=True)
 
 
 @grouping.kernel(
-    types.Tuple((grouping.OUT_INDEX,) * 4 + (types.boolean,))(
-        grouping.INDEX,
-        grouping.INDEX,
-        grouping.FLAGS,
-        types.Array(types.int32, 1, "C", readonly=True),
-        types.int64,
+    types.void(
+        grouping.INDEX, grouping.INDEX, grouping.FLAGS, _SLOTS, grouping.OUT_INDEX,
+        types.boolean[::1], types.boolean[::1],
     )
 )
-def _twins(corners, offsets, in_region, slot, num_corners):  # pragma: no cover - compiled
-    """`_Local` of the region. Every half-edge with an end at a region vertex is put in
-    the bucket of that end (of the lower-numbered end when both are), by a counting sort
-    over the compact numbers ``slot``; twins are then equal far ends in one bucket."""
-    num_slots = 0
-    for v in slot:
-        num_slots = max(num_slots, v + 1)
-    start = np.zeros(num_slots + 1, np.int64)
+def _count_buckets(corners, offsets, in_region, slot, start, split, touching):  # pragma: no cover
+    """The one pass over the whole mesh: bucket sizes into ``start`` (zeros, then the
+    bucket offsets), the region vertices also used by faces outside the region into
+    ``split`` and, into ``touching``, those faces with a half-edge at a region vertex."""
     for f in range(len(in_region)):
         lo, hi = offsets[f], offsets[f + 1]
         for c in range(lo, hi):
             a, b = corners[c], corners[c + 1 if c + 1 < hi else lo]
-            if slot[a] >= 0 or slot[b] >= 0:
-                start[_bucket(slot, a, b) + 1] += 1
-    for i in range(num_slots):
+            if not in_region[f]:
+                if slot[a] < 0 and slot[b] < 0:
+                    continue
+                split[a] |= slot[a] >= 0
+                touching[f] = True
+            start[_bucket(slot, a, b) + 1] += 1
+    for i in range(len(start) - 1):
         start[i + 1] += start[i]
+
+
+@grouping.kernel(
+    types.void(
+        grouping.INDEX, grouping.INDEX, grouping.FLAGS, _SLOTS, grouping.FLAGS, grouping.INDEX,
+        *(grouping.OUT_INDEX,) * 5,
+    )
+)
+def _fill_buckets(
+    corners, offsets, in_region, slot, touching, start, far, owner, corner, nxt, face
+):  # pragma: no cover - compiled
+    """Scatter the bucketed half-edges: ``far`` (2 x far end + 1 when it leaves the
+    bucket's vertex) and ``owner`` (its local index, -1 outside the region); and the
+    region corners' `_Local` ``corner``, ``nxt`` and ``face``."""
     fill = start[:-1].copy()
-    far = np.empty(start[-1], np.int64)  # 2 * far end + (the half-edge leaves the bucket's)
-    owner = np.empty(start[-1], np.int64)  # local index, -1 outside the region
-    corner = np.empty(num_corners, np.int64)
-    nxt = np.empty(num_corners, np.int64)
-    face = np.empty(num_corners, np.int64)
     k, r = 0, 0
     for f in range(len(in_region)):
+        if not (in_region[f] or touching[f]):
+            continue
         lo, hi = offsets[f], offsets[f + 1]
         for c in range(lo, hi):
             a, b = corners[c], corners[c + 1 if c + 1 < hi else lo]
@@ -274,11 +303,6 @@ def _twins(corners, offsets, in_region, slot, num_corners):  # pragma: no cover 
                 nxt[k + c - lo] = k + c + 1 - lo if c + 1 < hi else k
                 face[k + c - lo] = r
             k, r = k + hi - lo, r + 1
-    twin = np.full(num_corners, -1, np.int64)
-    bad = False
-    for at in range(num_slots):
-        bad |= _match(far, owner, start[at], start[at + 1], twin)
-    return corner, nxt, face, twin, bad
 
 
 @grouping.kernel(grouping.OUT_INDEX(grouping.INDEX, grouping.INDEX, grouping.FLAGS))
@@ -333,27 +357,21 @@ def _fan_ids(nxt, twin, copy):  # pragma: no cover - compiled
 
 
 @grouping.kernel(
-    types.Tuple((types.float64[:, ::1], grouping.OUT_INDEX))(
+    types.void(
         grouping.POINTS,
         grouping.INDEX,
         grouping.INDEX,
         grouping.INDEX,
         types.Array(types.float64, 1, "C", readonly=True),
-        types.int64,
+        types.float64[:, ::1],
+        grouping.OUT_INDEX,
     )
 )
-def _displace(vertices, corners, local_corner, fan, d, extra):  # pragma: no cover
-    """The vertices (V + copies, 3) and corners (C + ``extra``,) after the move: a
-    region vertex without copies moves by ``d``; copy i sits at its vertex plus ``d``,
-    and the copied corners point at it (``V + i``)."""
+def _displace(vertices, corners, local_corner, fan, d, out, out_corners):  # pragma: no cover
+    """Move the region in ``out`` (V + copies, 3) and ``out_corners``, which hold copies
+    of the vertices and corners: a region vertex without copies moves by ``d``; copy i
+    sits at its vertex plus ``d``, and the copied corners point at it (``V + i``)."""
     num_vertices = len(vertices)
-    num_copies = 0
-    for i in range(len(fan)):
-        num_copies = max(num_copies, fan[i] + 1)
-    out = np.empty((num_vertices + num_copies, 3))
-    out[:num_vertices] = vertices
-    out_corners = np.empty(len(corners) + extra, np.int64)
-    out_corners[: len(corners)] = corners
     moved = np.zeros(num_vertices, np.bool_)
     for i in range(len(fan)):
         v = corners[local_corner[i]]
@@ -366,7 +384,6 @@ def _displace(vertices, corners, local_corner, fan, d, extra):  # pragma: no cov
             out_corners[local_corner[i]] = num_vertices + fan[i]
             for k in range(3):
                 out[num_vertices + fan[i], k] = vertices[v, k] + d[k]
-    return out, out_corners
 
 
 @grouping.kernel(types.int64(grouping.INDEX, grouping.INDEX, grouping.FLAGS, types.int64))

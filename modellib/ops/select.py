@@ -8,6 +8,7 @@ tolerance shared by all axes so that flat selections still work.
 from __future__ import annotations
 
 import numpy as np
+from numba import types
 
 from .. import grouping
 from ..errors import EmptySelectionError, InvalidRatioError
@@ -50,19 +51,76 @@ def bounding_box(
 
     ``faces=None`` means every face. Raises `EmptySelectionError` when no face is given.
     """
-    if faces is None:
-        used = corners
-    else:
-        used = corners[np.repeat(faces, np.diff(offsets))]
-    if len(used) == 0:
+    box = _bounding_box(
+        np.ascontiguousarray(vertices, dtype=np.float64),
+        np.ascontiguousarray(corners, dtype=np.int64),
+        np.ascontiguousarray(offsets, dtype=np.int64),
+        np.zeros(0, bool) if faces is None else np.ascontiguousarray(faces, dtype=bool),
+    )
+    if box is None:
         raise EmptySelectionError("selection has no faces, so its bounding box is undefined")
-    vmask = np.zeros(len(vertices), dtype=bool)
-    vmask[used] = True
-    pts = vertices if vmask.all() else np.compress(vmask, vertices, axis=0)
-    # per-column reductions are several times faster than min(axis=0) on (n, 3)
-    lo = np.array([pts[:, i].min() for i in range(3)])
-    hi = np.array([pts[:, i].max() for i in range(3)])
-    return lo, hi
+    return box
+
+
+@grouping.kernel(
+    types.Optional(types.UniTuple(types.float64[::1], 2))(
+        grouping.POINTS, grouping.INDEX, grouping.INDEX, grouping.FLAGS
+    )
+)
+def _bounding_box(vertices, corners, offsets, faces):  # pragma: no cover - compiled
+    """`bounding_box` over the used vertices (min and max are exact in any order);
+    None when ``faces`` (F,) bool, or every face when empty, holds no corner."""
+    used = np.zeros(len(vertices), np.bool_)
+    if len(faces) == 0:
+        for c in range(len(corners)):
+            used[corners[c]] = True
+    else:
+        for f in range(len(faces)):
+            if faces[f]:
+                for c in range(offsets[f], offsets[f + 1]):
+                    used[corners[c]] = True
+    lo0 = lo1 = lo2 = np.inf
+    hi0 = hi1 = hi2 = -np.inf
+    found = False
+    for v in range(len(vertices)):
+        if used[v]:
+            x, y, z = vertices[v, 0], vertices[v, 1], vertices[v, 2]
+            lo0, lo1, lo2 = min(lo0, x), min(lo1, y), min(lo2, z)
+            hi0, hi1, hi2 = max(hi0, x), max(hi1, y), max(hi2, z)
+            found = True
+    if not found:
+        return None
+    return np.array([lo0, lo1, lo2]), np.array([hi0, hi1, hi2])
+
+
+@grouping.kernel(
+    types.boolean[::1](
+        grouping.POINTS,
+        grouping.INDEX,
+        grouping.INDEX,
+        grouping.FLAGS,
+        types.Array(types.float64, 1, "C", readonly=True),
+        types.Array(types.float64, 1, "C", readonly=True),
+    )
+)
+def _faces_in_box(vertices, corners, offsets, candidates, box_lo, box_hi):  # pragma: no cover
+    """(F,) the faces of ``candidates`` (all when empty) with every vertex in the box."""
+    inside = np.empty(len(vertices), np.bool_)
+    lo0, lo1, lo2 = box_lo[0], box_lo[1], box_lo[2]
+    hi0, hi1, hi2 = box_hi[0], box_hi[1], box_hi[2]
+    for v in range(len(vertices)):
+        x, y, z = vertices[v, 0], vertices[v, 1], vertices[v, 2]
+        inside[v] = (x >= lo0) & (x <= hi0) & (y >= lo1) & (y <= hi1) & (z >= lo2) & (z <= hi2)
+    every = len(candidates) == 0
+    selected = np.empty(len(offsets) - 1, np.bool_)
+    for f in range(len(offsets) - 1):
+        keep = every or candidates[f]
+        for c in range(offsets[f], offsets[f + 1] if keep else offsets[f]):
+            if not inside[corners[c]]:
+                keep = False
+                break
+        selected[f] = keep
+    return selected
 
 
 def select_in_box(
@@ -99,13 +157,14 @@ def select_in_box(
     eps = tol * max(float(ext.max()), 1e-12)
     box_lo = lo + ratios[:, 0] * ext - eps
     box_hi = lo + ratios[:, 1] * ext + eps
-    inside = np.ones(len(vertices), dtype=bool)
-    for i in range(3):  # per column: avoids (V, 3) temporaries
-        column = vertices[:, i]
-        inside &= (column >= box_lo[i]) & (column <= box_hi[i])
-    selected = grouping.segment_all(inside[corners], offsets)
-    if candidates is not None:
-        selected &= candidates
+    selected = _faces_in_box(
+        np.ascontiguousarray(vertices, dtype=np.float64),
+        np.ascontiguousarray(corners, dtype=np.int64),
+        np.ascontiguousarray(offsets, dtype=np.int64),
+        np.zeros(0, bool) if candidates is None else np.ascontiguousarray(candidates, dtype=bool),
+        box_lo,
+        box_hi,
+    )
     if facing is not None:
         direction, min_cos = facing
         d = np.asarray(direction, dtype=np.float64)

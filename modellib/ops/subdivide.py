@@ -120,39 +120,43 @@ def sqrt2_step(
         kept = np.flatnonzero(~in_r)
     order, first, counts = topo.edge_groups
     uniform = int(sizes[0]) if len(sizes) and np.all(sizes == sizes[0]) else 0
-    out_corners, out_offsets, parents, out_diagonal = _new_faces(
-        corners,
-        offsets,
-        order,
-        first,
-        counts,
-        face_point,
-        kept,
-        diagonal,
-        num_vertices,
-        uniform,
-        np.zeros(0, np.int64) if uniform else topo.face_of_corner,
-        np.zeros(0, np.int64) if uniform else topo.next_corner,
+    links = (
+        (np.zeros(0, np.int64),) * 2 if uniform else (topo.face_of_corner, topo.next_corner)
     )
+    mesh = (corners, offsets, order, first, counts, face_point, kept, diagonal)
+    args = (*mesh, num_vertices, uniform, *links)
+    num_new, num_corners = _new_faces(*args, *_no_faces())  # count, then fill
+    out_corners = np.empty(num_corners, np.int64)
+    out_offsets = np.empty(num_new + 1, np.int64)
+    parents = np.empty((num_new, 2), np.int64)
+    out_diagonal = np.zeros(num_new, bool)
+    _new_faces(*args, out_corners, out_offsets, parents, out_diagonal)
     out_vertices = _new_positions(vertices, topo, in_r, diagonal, s, weights)
     return Sqrt2Result(out_vertices, out_corners, out_offsets, parents, out_diagonal)
 
 
+def _no_faces() -> tuple[np.ndarray, ...]:
+    """Empty outputs: `_new_faces` then only counts."""
+    return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 2), np.int64), np.zeros(0, bool)
+
+
 @grouping.kernel(
-    types.Tuple(
-        (grouping.OUT_INDEX, grouping.OUT_INDEX, types.int64[:, ::1], types.boolean[::1])
-    )(
+    types.UniTuple(types.int64, 2)(
         *(grouping.INDEX,) * 7,
         grouping.FLAGS,
         types.int64,
         types.int64,
         grouping.INDEX,
         grouping.INDEX,
+        grouping.OUT_INDEX,
+        grouping.OUT_INDEX,
+        types.int64[:, ::1],
+        types.boolean[::1],
     )
 )
 def _new_faces(
     corners, offsets, order, first, counts, face_point, kept, diagonal, num_vertices, uniform,
-    face_of, nxt,
+    face_of, nxt, out, out_offsets, parents, flags,
 ):  # pragma: no cover - compiled
     """The faces of one step: the ``kept`` faces (outside R) as they are, then one new
     face per edge touching R, in edge order (`Topology.edge_groups`).
@@ -165,38 +169,22 @@ def _new_faces(
     when sizes differ) a corner's face and successor are arithmetic, else they come
     from ``face_of`` and ``nxt`` (C,).
 
-    Returns
-    -------
-    corners (C',), offsets (F' + 1,), parents (F', 2) and √2 flags (F',) of the faces
+    Returns ``(F', C')``, the output's face and corner counts; with outputs of those
+    sizes (else empty) it also fills the corners (C',), offsets (F' + 1,), parents
+    (F', 2) and √2 flags (F',, zeros on entry) of the faces.
     """
     every = len(face_point) == 0
-    num_new = 0
-    num_corners = 0
+    fill = len(out_offsets) > 0
+    i, at = 0, 0
+    if fill:
+        out_offsets[0] = 0
     for f in kept:
-        num_corners += offsets[f + 1] - offsets[f]
-    for e in range(len(first)):
-        h0 = order[first[e]]
-        h1 = order[first[e] + 1] if counts[e] == 2 else h0
-        if every:
-            r0, r1 = True, counts[e] == 2
-        else:
-            r0 = face_point[h0 // uniform if uniform else face_of[h0]] >= 0
-            r1 = counts[e] == 2 and face_point[h1 // uniform if uniform else face_of[h1]] >= 0
-        if r0 or r1:
-            num_new += 1
-            num_corners += 4 if r0 and r1 else 3
-    out = np.empty(num_corners, np.int64)
-    out_offsets = np.empty(len(kept) + num_new + 1, np.int64)
-    parents = np.empty((len(kept) + num_new, 2), np.int64)
-    flags = np.zeros(len(kept) + num_new, np.bool_)
-    out_offsets[0] = 0
-    i = 0
-    for f in kept:
-        at = out_offsets[i]
-        for c in range(offsets[f], offsets[f + 1]):
+        for c in range(offsets[f], offsets[f + 1] if fill else offsets[f]):
             out[at + c - offsets[f]] = corners[c]
-        out_offsets[i + 1] = at + offsets[f + 1] - offsets[f]
-        parents[i, 0], parents[i, 1], flags[i] = f, f, diagonal[f]
+        at += offsets[f + 1] - offsets[f]
+        if fill:
+            out_offsets[i + 1] = at
+            parents[i, 0], parents[i, 1], flags[i] = f, f, diagonal[f]
         i += 1
     for e in range(len(first)):
         h0 = order[first[e]]
@@ -208,26 +196,27 @@ def _new_faces(
         r0, r1 = p0 >= 0, counts[e] == 2 and p1 >= 0
         if not (r0 or r1):
             continue
-        a = corners[h0]
-        if uniform:
-            b = corners[h0 + 1 if (h0 + 1) % uniform else h0 + 1 - uniform]
-        else:
-            b = corners[nxt[h0]]
-        at = out_offsets[i]
-        if r0 and r1:
-            out[at], out[at + 1], out[at + 2], out[at + 3] = a, p1, b, p0
-            out_offsets[i + 1] = at + 4
-            parents[i, 0], parents[i, 1], flags[i] = f0, f1, True
-        else:  # a triangle on the R face's own half-edge
-            if r0:
-                own, point = f0, p0
+        if fill:
+            a = corners[h0]
+            if uniform:
+                b = corners[h0 + 1 if (h0 + 1) % uniform else h0 + 1 - uniform]
             else:
-                own, point, a, b = f1, p1, b, a
-            out[at], out[at + 1], out[at + 2] = a, b, point
-            out_offsets[i + 1] = at + 3
-            parents[i, 0], parents[i, 1] = own, own
+                b = corners[nxt[h0]]
+            if r0 and r1:
+                out[at], out[at + 1], out[at + 2], out[at + 3] = a, p1, b, p0
+                parents[i, 0], parents[i, 1], flags[i] = f0, f1, True
+            else:  # a triangle on the R face's own half-edge
+                if r0:
+                    own, point = f0, p0
+                else:
+                    own, point, a, b = f1, p1, b, a
+                out[at], out[at + 1], out[at + 2] = a, b, point
+                parents[i, 0], parents[i, 1] = own, own
+        at += 4 if r0 and r1 else 3
         i += 1
-    return out, out_offsets, parents, flags
+        if fill:
+            out_offsets[i] = at
+    return i, at
 
 
 def _new_positions(
@@ -252,66 +241,73 @@ def _new_positions(
     table = np.full(max(weights, default=0) + 1, DEFAULT_BETA)
     for valence_n, weight in weights.items():
         table[valence_n] = weight
-    return _positions(
+    num_r = topo.num_faces if in_r is None else int(np.count_nonzero(in_r))
+    out = np.empty((len(vertices) + num_r, 3))
+    fixed = np.zeros(len(vertices), bool)
+    fixed[on_boundary] = True
+    _positions(
         vertices,
         topo.corners,
         topo.offsets,
         np.zeros(0, bool) if in_r is None else in_r,
         diagonal,
-        on_boundary,
         s,
         table,
+        out,
+        fixed,
+        np.zeros(len(vertices), np.int32),
     )
+    return out
 
 
 @grouping.kernel(
-    types.float64[:, ::1](
+    types.void(
         grouping.POINTS, grouping.INDEX, grouping.INDEX, grouping.FLAGS, grouping.FLAGS,
-        grouping.INDEX, types.float64, types.Array(types.float64, 1, "C", readonly=True),
+        types.float64, types.Array(types.float64, 1, "C", readonly=True),
+        types.float64[:, ::1], types.boolean[::1], types.int32[::1],
     )
 )
-def _positions(vertices, corners, offsets, in_r, diagonal, on_boundary, s, table):  # pragma: no cover
-    """`_new_positions`'s work, one pass over R's corners; ``in_r`` empty for every face."""
+def _positions(
+    vertices, corners, offsets, in_r, diagonal, s, table, out, fixed, valence
+):  # pragma: no cover - compiled
+    """`_new_positions`'s work into ``out`` (V + |R|, 3), one pass over R's corners;
+    ``in_r`` empty for every face; ``fixed`` (V,) marks the mesh-boundary vertices and
+    gains those of faces outside R; ``valence`` (V,) zeros is scratch."""
     num_vertices, num_faces = len(vertices), len(offsets) - 1
     every = len(in_r) == 0
-    num_r = num_faces if every else 0
-    for f in range(len(in_r)):
-        num_r += in_r[f]
-    out = np.empty((num_vertices + num_r, 3))
     ring = out[:num_vertices]  # holds the 1-ring sums until the vertex rule replaces them
     ring[:] = 0.0
-    fixed = np.zeros(num_vertices, np.bool_)
-    fixed[on_boundary] = True
-    valence = np.zeros(num_vertices, np.int32)
-    buf = np.empty(8)
+    buf = np.empty((3, 8))  # the face's corner positions, one row per coordinate
     j = num_vertices
     for f in range(num_faces):
         lo, hi = offsets[f], offsets[f + 1]
+        n = hi - lo
         if not (every or in_r[f]):
             for c in range(lo, hi):
                 fixed[corners[c]] = True
             continue
-        if len(buf) < hi - lo:
-            buf = np.empty(hi - lo)
+        if buf.shape[1] < n:
+            buf = np.empty((3, n))
+        for c in range(lo, hi):
+            for k in range(3):
+                buf[k, c - lo] = vertices[corners[c], k]
         for k in range(3):  # the centroid, as grouping.segment_sum adds it
-            if hi - lo <= 8:  # numpy's sum of a short run: the first, then the rest from -0.0
+            if n <= 8:  # numpy's sum of a short run: the first, then the rest from -0.0
                 rest = -0.0
-                for c in range(lo + 1, hi):
-                    rest += vertices[corners[c], k]
+                for i in range(1, n):
+                    rest += buf[k, i]
             else:
-                for c in range(lo, hi):
-                    buf[c - lo] = vertices[corners[c], k]
-                rest = grouping.pairwise_sum(buf, 1, hi - lo - 1)
-            out[j, k] = (vertices[corners[lo], k] + rest) / (hi - lo)
+                rest = grouping.pairwise_sum(buf[k], 1, n - 1)
+            out[j, k] = (buf[k, 0] + rest) / n
             if s < 1.0 and diagonal[f]:  # blended with the midpoint of slots 0 and 2
-                mid = 0.5 * (vertices[corners[lo], k] + vertices[corners[lo + 2], k])
+                mid = 0.5 * (buf[k, 0] + buf[k, 2])
                 out[j, k] = mid if s == 0.0 else (1.0 - s) * mid + s * out[j, k]
         j += 1
-        for c in range(lo, hi if s > 0.0 else lo):
-            v, u = corners[c], corners[c + 1 if c + 1 < hi else lo]
+        for i in range(n if s > 0.0 else 0):  # 1-ring sums: each corner's successor
+            v = corners[lo + i]
             valence[v] += 1
             for k in range(3):
-                ring[v, k] += vertices[u, k]
+                ring[v, k] += buf[k, i + 1 if i + 1 < n else 0]
     for v in range(num_vertices):  # (1 - s beta_n) v + (s beta_n / n) sum v_j, or kept
         n = valence[v]
         if s == 0.0 or n == 0 or fixed[v]:
@@ -322,7 +318,6 @@ def _positions(vertices, corners, offsets, in_r, diagonal, on_boundary, s, table
         keep_w, ring_w = 1.0 - w, w / n
         for k in range(3):
             ring[v, k] = keep_w * vertices[v, k] + ring_w * ring[v, k]
-    return out
 
 
 def subdivide(
