@@ -12,6 +12,9 @@ slows all of them alike.
 
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -24,6 +27,7 @@ from modellib.topology import Topology
 from .timing import Timing, print_rows, row
 
 TARGET = 4e6  # output faces per second for the warm step at about 1M input faces
+MEMORY_TARGET = 2.0  # peak memory of a step at 1M faces over its output arrays (issue 19)
 
 
 def _quad_box(faces: int) -> Model:
@@ -98,8 +102,52 @@ def run(quick: bool = False) -> list[dict]:
                 peer_figure=peer_rate,
             ),
         ]
-    return rows
+    return rows + run_memory(quick)
+
+
+def _peak_memory(faces: int) -> dict:
+    """Peak memory of one `sqrt2_step` (topology built in the call) over its outputs.
+
+    Runs in a fresh interpreter (the kernels are compiled at import, so the first step
+    is a warm one): the peak resident set is reset (``/proc/self/clear_refs``), and the
+    step's peak above the resident set before it is compared with the bytes of the
+    `Sqrt2Result` arrays. numba's allocations are invisible to tracemalloc, so the
+    resident set is the measure.
+    """
+    code = f"""
+import json, re
+from bench.bench_subdivide import _quad_box
+from modellib.ops.subdivide import sqrt2_step
+def status(key):
+    text = open("/proc/self/status").read()
+    return int(re.search(key + r":\\s+(\\d+) kB", text).group(1)) * 1024
+m = _quad_box({faces})
+args = (m.vertices, m.corners, m.offsets, m.diagonal)
+open("/proc/self/clear_refs", "w").write("5")
+base = status("VmRSS")
+r = sqrt2_step(*args)
+peak = status("VmHWM") - base
+out = sum(a.nbytes for a in (r.vertices, r.corners, r.offsets, r.parents, r.diagonal))
+print(json.dumps({{"peak": peak, "out": out, "faces": m.num_faces}}))
+"""
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    got = json.loads(done.stdout.strip().splitlines()[-1])
+    ratio = got["peak"] / got["out"]
+    return row(
+        f"peak memory of a sqrt2 step, topology built in the call, {got['faces'] / 1e3:.0f}k quads"
+        f" (peak above the resident set before it; outputs {got['out'] / 2**20:.0f} MiB)",
+        ratio,
+        "x its output arrays",
+        spread=f"{got['peak'] / 2**20:.0f} MiB",
+        target=f"<= {MEMORY_TARGET:g}x its output arrays at 1M",
+        met=ratio <= MEMORY_TARGET,
+    )
+
+
+def run_memory(quick: bool = False) -> list[dict]:
+    """The issue-19 memory row (1M faces; 100k in quick mode)."""
+    return [_peak_memory(100_000 if quick else 1_000_000)]
 
 
 if __name__ == "__main__":
-    print_rows(run())
+    print_rows(run() + run_memory())

@@ -16,6 +16,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, types
 
+from .errors import InvalidMeshError
+
 INDEX = types.Array(types.int64, 1, "C", readonly=True)
 """numba type of a read-only (n,) int64 kernel argument (writable arrays pass too)."""
 FLAGS = types.Array(types.boolean, 1, "C", readonly=True)
@@ -31,11 +33,27 @@ def kernel(signature):
 
     Compiling (or loading from the cache) happens here, at import, so no call
     pays for it; IEEE semantics are kept, so results match numpy's bit for bit.
-    Large outputs are allocated by numpy and passed in: numpy asks the kernel for
-    transparent huge pages, numba's allocator does not, and 4 KiB page faults
-    cost about as much as the kernels' own work at a million faces.
+    Large outputs are allocated by `empty` and passed in.
     """
     return njit(signature, cache=True, nogil=True)
+
+
+def empty(shape: int | tuple[int, ...], dtype: type = np.int64) -> np.ndarray:
+    """An uninitialised C-contiguous array for a kernel's large output, on 4 KiB pages.
+
+    numpy advises the kernel to back arrays of 4 MiB and more with transparent huge
+    pages; on the shared 2-core VM faulting those in cost up to 1.3 s of system time
+    per √2 step at 1M faces (five times the step's own work), where 4 KiB pages (as
+    numba's allocator, and the peers' C++ ``new``, get) cost a steady 0.2 ms per MB.
+    """
+    shape = (shape,) if isinstance(shape, (int, np.integer)) else tuple(shape)
+    dtype = np.dtype(dtype)
+    return _bytes(int(np.prod(shape, dtype=np.int64)) * dtype.itemsize).view(dtype).reshape(shape)
+
+
+@kernel(types.uint8[::1](types.int64))
+def _bytes(size):  # pragma: no cover - compiled
+    return np.empty(size, np.uint8)
 
 
 def sizes_to_offsets(sizes: np.ndarray) -> np.ndarray:
@@ -147,12 +165,17 @@ def edge_groups(
     counts : (E,) int64 half-edges per edge; ``order[first[e]:first[e] + counts[e]]``
         are edge ``e``'s, and edges are numbered in key order
     """
-    order = np.empty(len(corners), np.int64)
-    high = np.empty(len(corners), np.int64)  # max vertex of order[i]
-    start = np.zeros(num_vertices + 2, np.int64)
+    if num_vertices >= 1 << 31 or len(corners) >= 1 << 32:  # the packed sort keys overflow
+        raise InvalidMeshError(
+            f"corners: {len(corners)} corners on {num_vertices} vertices, over 2**32 or 2**31"
+        )
+    order = empty(len(corners))
+    high = empty(len(corners))  # max vertex of order[i]
+    start = empty(num_vertices + 2)
+    start[:] = 0
     num_edges = _sort_edges(corners, offsets, order, high, start)
-    first = np.empty(num_edges, np.int64)
-    counts = np.empty(num_edges, np.int64)
+    first = empty(num_edges)
+    counts = empty(num_edges)
     _edge_runs(high, start, first, counts)
     return order, first, counts
 
@@ -160,7 +183,10 @@ def edge_groups(
 @kernel(types.int64(INDEX, INDEX, OUT_INDEX, OUT_INDEX, OUT_INDEX))
 def _sort_edges(corners, offsets, order, high, start):  # pragma: no cover - compiled
     """Fill ``order`` and ``high`` (C,) sorted by (min, max) vertex; leave bucket v (of
-    min vertex v) at ``[start[v], start[v + 1])``; return the number of edges."""
+    min vertex v) at ``[start[v], start[v + 1])``; return the number of edges.
+
+    The scatter writes ``max << 32 | c`` into ``order`` (one write per half-edge, and
+    sorting the packed values orders ties by c); the fields are split at the end."""
     for f in range(len(offsets) - 1):
         lo, hi = offsets[f], offsets[f + 1]
         for c in range(lo, hi):
@@ -173,23 +199,23 @@ def _sort_edges(corners, offsets, order, high, start):  # pragma: no cover - com
             a, b = corners[c], corners[c + 1 if c + 1 < hi else lo]
             i = start[min(a, b) + 1]
             start[min(a, b) + 1] += 1
-            order[i], high[i] = c, max(a, b)
+            order[i] = (max(a, b) << 32) | c
     num_edges = 0
-    for v in range(len(start) - 2):  # stable sort of each bucket by max vertex
+    for v in range(len(start) - 2):  # sort each bucket by (max vertex, half-edge)
         lo, hi = start[v], start[v + 1]
-        if hi - lo > 32:  # a pole: merge sort instead of a quadratic insertion sort
-            by = np.argsort(high[lo:hi], kind="mergesort")
-            order[lo:hi] = order[lo:hi][by]
-            high[lo:hi] = high[lo:hi][by]
+        if hi - lo > 32:  # a pole: a library sort instead of a quadratic insertion sort
+            order[lo:hi] = np.sort(order[lo:hi])
         else:
             for i in range(lo + 1, hi):
-                c, key = order[i], high[i]
+                key = order[i]
                 j = i - 1
-                while j >= lo and high[j] > key:
-                    order[j + 1], high[j + 1] = order[j], high[j]
+                while j >= lo and order[j] > key:
+                    order[j + 1] = order[j]
                     j -= 1
-                order[j + 1], high[j + 1] = c, key
+                order[j + 1] = key
         for i in range(lo, hi):
+            high[i] = order[i] >> 32
+            order[i] &= 0xFFFFFFFF
             num_edges += i == lo or high[i] != high[i - 1]
     return num_edges
 

@@ -114,9 +114,9 @@ def extrude_faces(
     # is moved in place.
     split = local.split
     split[corners[border]] = True
-    fan = _fan_ids(local.next, local.twin, split[corners[local.corner]])
-    out_vertices = np.empty((num_vertices + int(fan.max(initial=-1)) + 1, 3))
-    out_corners = np.empty(len(corners) + 4 * len(border), np.int64)
+    fan = _fan_ids(local.next, local.twin, corners, local.corner, split)
+    out_vertices = grouping.empty((num_vertices + int(fan.max(initial=-1)) + 1, 3), np.float64)
+    out_corners = grouping.empty(len(corners) + 4 * len(border))
     out_vertices[:num_vertices] = vertices
     out_corners[: len(corners)] = corners
     _displace(vertices, corners, local.corner, fan, d, out_vertices, out_corners)
@@ -128,18 +128,17 @@ def extrude_faces(
     sides[:, 2] = out_corners[after]
     sides[:, 3] = out_corners[border]
     caps = np.flatnonzero(in_region)
-    parents = np.empty(num_faces + num_sides, np.int64)
-    parents[:num_faces] = np.arange(num_faces, dtype=np.int64)
-    parents[num_faces:] = caps[local.face[boundary]]
-    out_diagonal = np.zeros(num_faces + num_sides, bool)
+    parents = grouping.empty(num_faces + num_sides)
+    out_offsets = grouping.empty(num_faces + num_sides + 1)
+    _extend(offsets, caps[local.face[boundary]], parents, out_offsets)
+    out_diagonal = grouping.empty(num_faces + num_sides, bool)
+    out_diagonal[:] = False
     if diagonal is not None:
         out_diagonal[:num_faces] = diagonal
     return ExtrudeResult(
         vertices=out_vertices,
         corners=out_corners,
-        offsets=np.concatenate(
-            [offsets, offsets[-1] + 4 * np.arange(1, num_sides + 1, dtype=np.int64)]
-        ),
+        offsets=out_offsets,
         parents=parents,
         diagonal=out_diagonal,
         caps=caps,
@@ -233,11 +232,12 @@ def _region_twins(
     split = np.zeros(len(slot), bool)
     touching = np.zeros(len(in_region), bool)
     _count_buckets(corners, offsets, in_region, slot, start, split, touching)
-    far = np.empty(start[-1], np.int64)
-    owner = np.empty(start[-1], np.int64)
-    local = (np.empty(num, np.int64), np.empty(num, np.int64), np.empty(num, np.int64))
+    far = grouping.empty(start[-1])
+    owner = grouping.empty(start[-1])
+    local = (grouping.empty(num), grouping.empty(num), grouping.empty(num))
     _fill_buckets(corners, offsets, in_region, slot, touching, start, far, owner, *local)
-    twin = np.full(num, -1, np.int64)
+    twin = grouping.empty(num)
+    twin[:] = -1
     bad = _match(far, owner, start, twin)
     return _Local(*local, twin, split, bad)
 
@@ -257,13 +257,19 @@ def _count_buckets(corners, offsets, in_region, slot, start, split, touching):  
     ``split`` and, into ``touching``, those faces with a half-edge at a region vertex."""
     for f in range(len(in_region)):
         lo, hi = offsets[f], offsets[f + 1]
+        if not in_region[f]:  # most faces: one slot read per corner, and no write
+            at = False
+            for c in range(lo, hi):
+                at |= slot[corners[c]] >= 0
+            if not at:
+                continue
+            touching[f] = True
         for c in range(lo, hi):
             a, b = corners[c], corners[c + 1 if c + 1 < hi else lo]
+            if slot[a] < 0 and slot[b] < 0:
+                continue
             if not in_region[f]:
-                if slot[a] < 0 and slot[b] < 0:
-                    continue
                 split[a] |= slot[a] >= 0
-                touching[f] = True
             start[_bucket(slot, a, b) + 1] += 1
     for i in range(len(start) - 1):
         start[i + 1] += start[i]
@@ -305,9 +311,14 @@ def _fill_buckets(
             k, r = k + hi - lo, r + 1
 
 
-@grouping.kernel(grouping.OUT_INDEX(grouping.INDEX, grouping.INDEX, grouping.FLAGS))
-def _fan_ids(nxt, twin, copy):  # pragma: no cover - compiled
-    """(K,) the copy each region corner's vertex gets, -1 where it moves in place.
+@grouping.kernel(
+    grouping.OUT_INDEX(
+        grouping.INDEX, grouping.INDEX, grouping.INDEX, grouping.INDEX, grouping.FLAGS
+    )
+)
+def _fan_ids(nxt, twin, corners, local_corner, split):  # pragma: no cover - compiled
+    """(K,) the copy each region corner's vertex gets, -1 where it moves in place: a
+    corner is copied when its vertex is ``split``.
 
     Corner l at vertex v, on half-edge v -> w, links to the corner at v after its
     twin w -> v (``nxt[twin[l]]``) when both are copied: the links form paths and
@@ -315,8 +326,11 @@ def _fan_ids(nxt, twin, copy):  # pragma: no cover - compiled
     copies are numbered by ascending root (`Topology.fan_roots`, on local indices).
     """
     num = len(nxt)
-    root = np.full(num, -1, np.int64)
+    root = np.full(num, -1, np.int64)  # becomes the answer
     path = np.empty(num, np.int64)
+    copy = np.empty(num, np.bool_)
+    for i in range(num):
+        copy[i] = split[corners[local_corner[i]]]
     for start in range(num):
         if not copy[start] or root[start] >= 0:
             continue
@@ -340,20 +354,17 @@ def _fan_ids(nxt, twin, copy):  # pragma: no cover - compiled
             node = succ
         for i in range(length):
             root[path[i]] = found
-    is_root = np.zeros(num, np.bool_)
+    path[:] = 0  # now: 1 at each root, then the number of roots before each corner
     for i in range(num):
         if root[i] >= 0:
-            is_root[root[i]] = True
-    rank = np.empty(num, np.int64)
+            path[root[i]] = 1
     n = 0
     for i in range(num):
-        rank[i] = n
-        n += is_root[i]
-    fan = np.full(num, -1, np.int64)
+        n, path[i] = n + path[i], n
     for i in range(num):
         if root[i] >= 0:
-            fan[i] = rank[root[i]]
-    return fan
+            root[i] = path[root[i]]
+    return root
 
 
 @grouping.kernel(
@@ -424,3 +435,16 @@ def _closed_pieces(face, twin, boundary, num_faces):  # pragma: no cover - compi
     for f in range(num_faces):
         pieces += parent[f] == f and not bounded[f]
     return pieces
+
+
+@grouping.kernel(types.void(grouping.INDEX, grouping.INDEX, grouping.OUT_INDEX, grouping.OUT_INDEX))
+def _extend(offsets, side_parents, parents, out_offsets):  # pragma: no cover - compiled
+    """Parents (F + S,): each old face its own, then ``side_parents`` (S,); offsets
+    (F + S + 1,): the old ones, then one quad per side."""
+    num_faces = len(offsets) - 1
+    for f in range(num_faces):
+        parents[f] = f
+    out_offsets[: num_faces + 1] = offsets
+    for i in range(len(side_parents)):
+        parents[num_faces + i] = side_parents[i]
+        out_offsets[num_faces + 1 + i] = offsets[-1] + 4 * (i + 1)

@@ -126,10 +126,11 @@ def sqrt2_step(
     mesh = (corners, offsets, order, first, counts, face_point, kept, diagonal)
     args = (*mesh, num_vertices, uniform, *links)
     num_new, num_corners = _new_faces(*args, *_no_faces())  # count, then fill
-    out_corners = np.empty(num_corners, np.int64)
-    out_offsets = np.empty(num_new + 1, np.int64)
-    parents = np.empty((num_new, 2), np.int64)
-    out_diagonal = np.zeros(num_new, bool)
+    out_corners = grouping.empty(num_corners)
+    out_offsets = grouping.empty(num_new + 1)
+    parents = grouping.empty((num_new, 2))
+    out_diagonal = grouping.empty(num_new, bool)
+    out_diagonal[:] = False
     _new_faces(*args, out_corners, out_offsets, parents, out_diagonal)
     out_vertices = _new_positions(vertices, topo, in_r, diagonal, s, weights)
     return Sqrt2Result(out_vertices, out_corners, out_offsets, parents, out_diagonal)
@@ -175,6 +176,11 @@ def _new_faces(
     """
     every = len(face_point) == 0
     fill = len(out_offsets) > 0
+    if every and not fill:  # the count alone: a quad per 2-face edge, else a triangle
+        at = 0
+        for e in range(len(first)):
+            at += 4 if counts[e] == 2 else 3
+        return len(first), at
     i, at = 0, 0
     if fill:
         out_offsets[0] = 0
@@ -242,7 +248,7 @@ def _new_positions(
     for valence_n, weight in weights.items():
         table[valence_n] = weight
     num_r = topo.num_faces if in_r is None else int(np.count_nonzero(in_r))
-    out = np.empty((len(vertices) + num_r, 3))
+    out = grouping.empty((len(vertices) + num_r, 3), np.float64)
     fixed = np.zeros(len(vertices), bool)
     fixed[on_boundary] = True
     _positions(
