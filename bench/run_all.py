@@ -28,6 +28,7 @@ AREAS = [
 ]
 PACKAGES = [
     "numpy",
+    "numba",
     "scipy",
     "trimesh",
     "pygltflib",

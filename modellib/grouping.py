@@ -170,20 +170,21 @@ def edge_groups(
             f"corners: {len(corners)} corners on {num_vertices} vertices, over 2**32 or 2**31"
         )
     order = empty(len(corners))
-    high = empty(len(corners))  # max vertex of order[i]
     start = empty(num_vertices + 2)
     start[:] = 0
-    num_edges = _sort_edges(corners, offsets, order, high, start)
-    first = empty(num_edges)
-    counts = empty(num_edges)
-    _edge_runs(high, start, first, counts)
-    return order, first, counts
+    # E <= C: the runs go to C-long buffers, of which only the first E entries are
+    # ever touched (so resident); the results are views of that part
+    first = empty(len(corners))
+    counts = empty(len(corners))
+    num_edges = _sort_edges(corners, offsets, order, start, first, counts)
+    return order, first[:num_edges], counts[:num_edges]
 
 
-@kernel(types.int64(INDEX, INDEX, OUT_INDEX, OUT_INDEX, OUT_INDEX))
-def _sort_edges(corners, offsets, order, high, start):  # pragma: no cover - compiled
-    """Fill ``order`` and ``high`` (C,) sorted by (min, max) vertex; leave bucket v (of
-    min vertex v) at ``[start[v], start[v + 1])``; return the number of edges.
+@kernel(types.int64(INDEX, INDEX, OUT_INDEX, OUT_INDEX, OUT_INDEX, OUT_INDEX))
+def _sort_edges(corners, offsets, order, start, first, counts):  # pragma: no cover - compiled
+    """Fill ``order`` (C,) sorted by (min, max) vertex, then half-edge, and the edges'
+    ``first`` and ``counts``; return the number of edges E. ``start`` (V + 2,) zeros is
+    scratch: bucket v (of min vertex v) ends at ``[start[v], start[v + 1])``.
 
     The scatter writes ``max << 32 | c`` into ``order`` (one write per half-edge, and
     sorting the packed values orders ties by c); the fields are split at the end."""
@@ -200,7 +201,7 @@ def _sort_edges(corners, offsets, order, high, start):  # pragma: no cover - com
             i = start[min(a, b) + 1]
             start[min(a, b) + 1] += 1
             order[i] = (max(a, b) << 32) | c
-    num_edges = 0
+    e = -1
     for v in range(len(start) - 2):  # sort each bucket by (max vertex, half-edge)
         lo, hi = start[v], start[v + 1]
         if hi - lo > 32:  # a pole: a library sort instead of a quadratic insertion sort
@@ -213,24 +214,15 @@ def _sort_edges(corners, offsets, order, high, start):  # pragma: no cover - com
                     order[j + 1] = order[j]
                     j -= 1
                 order[j + 1] = key
-        for i in range(lo, hi):
-            high[i] = order[i] >> 32
-            order[i] &= 0xFFFFFFFF
-            num_edges += i == lo or high[i] != high[i - 1]
-    return num_edges
-
-
-@kernel(types.void(INDEX, INDEX, OUT_INDEX, OUT_INDEX))
-def _edge_runs(high, start, first, counts):  # pragma: no cover - compiled
-    """``first`` and ``counts`` (E,) of the runs of equal ``high`` in each bucket."""
-    e = -1
-    for v in range(len(start) - 2):
-        for i in range(start[v], start[v + 1]):
-            if i == start[v] or high[i] != high[i - 1]:
+        high = -1
+        for i in range(lo, hi):  # runs of equal max vertex are the edges
+            if order[i] >> 32 != high:
+                high = order[i] >> 32
                 e += 1
-                first[e] = i
-                counts[e] = 0
+                first[e], counts[e] = i, 0
             counts[e] += 1
+            order[i] &= 0xFFFFFFFF
+    return e + 1
 
 
 def select_segments(offsets: np.ndarray, keep: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -78,10 +78,9 @@ class Topology:
     def edges(self) -> np.ndarray:
         """(E, 2) int64 sorted vertex pairs of the undirected edges, in edge-id order."""
         order, first, _ = self.edge_groups
-        c = order[first]
-        a = self.corners[c]
-        b = self.corners[self.next_corner[c]]
-        return np.stack([np.minimum(a, b), np.maximum(a, b)], axis=1)
+        out = grouping.empty((len(first), 2))
+        _edge_pairs(self.corners, self.next_corner, order, first, out)
+        return out
 
     @cached_property
     def edge_corners(self) -> np.ndarray:
@@ -103,10 +102,9 @@ class Topology:
     @cached_property
     def twin(self) -> np.ndarray:
         """(C,) int64 the opposite half-edge of c on a 2-face edge, else -1."""
-        a, b = self.twin_pairs
-        twin = np.full(len(self.corners), -1, dtype=np.int64)
-        twin[a] = b
-        twin[b] = a
+        order, first, counts = self.edge_groups
+        twin = grouping.empty(len(self.corners))
+        _twins(order, first, counts, twin)
         return twin
 
     @cached_property
@@ -251,6 +249,29 @@ class Topology:
         f = self.face_of_corner
         labels = grouping.connected_labels(self.num_faces, f[pairs[:, 0]], f[pairs[:, 1]])
         return int(labels.max()) + 1 if len(labels) else 0
+
+
+@grouping.kernel(
+    types.void(
+        grouping.INDEX, grouping.INDEX, grouping.INDEX, grouping.INDEX, types.int64[:, ::1]
+    )
+)
+def _edge_pairs(corners, next_corner, order, first, out):  # pragma: no cover - compiled
+    """``out`` (E, 2): each edge's (min, max) vertex, from its first half-edge."""
+    for e in range(len(first)):
+        h = order[first[e]]
+        a, b = corners[h], corners[next_corner[h]]
+        out[e, 0], out[e, 1] = min(a, b), max(a, b)
+
+
+@grouping.kernel(types.void(grouping.INDEX, grouping.INDEX, grouping.INDEX, grouping.OUT_INDEX))
+def _twins(order, first, counts, twin):  # pragma: no cover - compiled
+    """``twin`` (C,): the other half-edge of each 2-half-edge edge, else -1."""
+    twin[:] = -1
+    for e in range(len(first)):
+        if counts[e] == 2:
+            a, b = order[first[e]], order[first[e] + 1]
+            twin[a], twin[b] = b, a
 
 
 @grouping.kernel(
