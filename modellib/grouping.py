@@ -113,8 +113,8 @@ def pairwise_sum(values, start, num):  # pragma: no cover - compiled
                 r[j] += values[start + i + j]
             i += 8
         res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
-        for i in range(i, num):
-            res += values[start + i]
+        for rest in range(i, num):
+            res += values[start + rest]
         return res
     half = num // 2
     half -= half % 8

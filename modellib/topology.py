@@ -252,9 +252,7 @@ class Topology:
 
 
 @grouping.kernel(
-    types.void(
-        grouping.INDEX, grouping.INDEX, grouping.INDEX, grouping.INDEX, types.int64[:, ::1]
-    )
+    types.void(grouping.INDEX, grouping.INDEX, grouping.INDEX, grouping.INDEX, types.int64[:, ::1])
 )
 def _edge_pairs(corners, next_corner, order, first, out):  # pragma: no cover - compiled
     """``out`` (E, 2): each edge's (min, max) vertex, from its first half-edge."""
@@ -276,7 +274,11 @@ def _twins(order, first, counts, twin):  # pragma: no cover - compiled
 
 @grouping.kernel(
     types.UniTuple(types.int64, 2)(
-        grouping.INDEX, grouping.INDEX, grouping.INDEX, grouping.INDEX, grouping.INDEX,
+        grouping.INDEX,
+        grouping.INDEX,
+        grouping.INDEX,
+        grouping.INDEX,
+        grouping.INDEX,
         grouping.FLAGS,
     )
 )

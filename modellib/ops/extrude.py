@@ -247,8 +247,13 @@ _SLOTS = types.Array(types.int32, 1, "C", readonly=True)
 
 @grouping.kernel(
     types.void(
-        grouping.INDEX, grouping.INDEX, grouping.FLAGS, _SLOTS, grouping.OUT_INDEX,
-        types.boolean[::1], types.boolean[::1],
+        grouping.INDEX,
+        grouping.INDEX,
+        grouping.FLAGS,
+        _SLOTS,
+        grouping.OUT_INDEX,
+        types.boolean[::1],
+        types.boolean[::1],
     )
 )
 def _count_buckets(corners, offsets, in_region, slot, start, split, touching):  # pragma: no cover
@@ -277,7 +282,12 @@ def _count_buckets(corners, offsets, in_region, slot, start, split, touching):  
 
 @grouping.kernel(
     types.void(
-        grouping.INDEX, grouping.INDEX, grouping.FLAGS, _SLOTS, grouping.FLAGS, grouping.INDEX,
+        grouping.INDEX,
+        grouping.INDEX,
+        grouping.FLAGS,
+        _SLOTS,
+        grouping.FLAGS,
+        grouping.INDEX,
         *(grouping.OUT_INDEX,) * 5,
     )
 )

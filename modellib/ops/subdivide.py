@@ -120,9 +120,7 @@ def sqrt2_step(
         kept = np.flatnonzero(~in_r)
     order, first, counts = topo.edge_groups
     uniform = int(sizes[0]) if len(sizes) and np.all(sizes == sizes[0]) else 0
-    links = (
-        (np.zeros(0, np.int64),) * 2 if uniform else (topo.face_of_corner, topo.next_corner)
-    )
+    links = (np.zeros(0, np.int64),) * 2 if uniform else (topo.face_of_corner, topo.next_corner)
     mesh = (corners, offsets, order, first, counts, face_point, kept, diagonal)
     args = (*mesh, num_vertices, uniform, *links)
     num_new, num_corners = _new_faces(*args, *_no_faces())  # count, then fill
@@ -138,7 +136,8 @@ def sqrt2_step(
 
 def _no_faces() -> tuple[np.ndarray, ...]:
     """Empty outputs: `_new_faces` then only counts."""
-    return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 2), np.int64), np.zeros(0, bool)
+    none = np.zeros(0, np.int64)
+    return none, none, np.zeros((0, 2), np.int64), np.zeros(0, bool)
 
 
 @grouping.kernel(
@@ -156,8 +155,22 @@ def _no_faces() -> tuple[np.ndarray, ...]:
     )
 )
 def _new_faces(
-    corners, offsets, order, first, counts, face_point, kept, diagonal, num_vertices, uniform,
-    face_of, nxt, out, out_offsets, parents, flags,
+    corners,
+    offsets,
+    order,
+    first,
+    counts,
+    face_point,
+    kept,
+    diagonal,
+    num_vertices,
+    uniform,
+    face_of,
+    nxt,
+    out,
+    out_offsets,
+    parents,
+    flags,
 ):  # pragma: no cover - compiled
     """The faces of one step: the ``kept`` faces (outside R) as they are, then one new
     face per edge touching R, in edge order (`Topology.edge_groups`).
@@ -268,9 +281,16 @@ def _new_positions(
 
 @grouping.kernel(
     types.void(
-        grouping.POINTS, grouping.INDEX, grouping.INDEX, grouping.FLAGS, grouping.FLAGS,
-        types.float64, types.Array(types.float64, 1, "C", readonly=True),
-        types.float64[:, ::1], types.boolean[::1], types.int32[::1],
+        grouping.POINTS,
+        grouping.INDEX,
+        grouping.INDEX,
+        grouping.FLAGS,
+        grouping.FLAGS,
+        types.float64,
+        types.Array(types.float64, 1, "C", readonly=True),
+        types.float64[:, ::1],
+        types.boolean[::1],
+        types.int32[::1],
     )
 )
 def _positions(
