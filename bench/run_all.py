@@ -29,6 +29,7 @@ AREAS = [
 ]
 PACKAGES = [
     "numpy",
+    "numba",
     "scipy",
     "trimesh",
     "pygltflib",

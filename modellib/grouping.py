@@ -4,12 +4,56 @@ A polygon mesh is stored as CSR arrays: ``corners`` (C,) int64 holds the vertex
 of every face corner, face after face, and ``offsets`` (F + 1,) int64 marks
 where each face starts, so face ``f`` is ``corners[offsets[f]:offsets[f + 1]]``.
 The helpers here turn per-corner data into per-face data and back without a
-Python loop, and group integer keys by sorting.
+Python loop, and group integer keys by sorting. Where numpy's passes are the
+limit (a full sort where a counting sort does, many passes where one does), the
+work is one numba kernel over the same flat arrays (style rule 6): kernels take
+int64 and C-contiguous float64 arrays, are compiled for those signatures when
+this module is imported, and cache their machine code on disk.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit, types
+
+from .errors import InvalidMeshError
+
+INDEX = types.Array(types.int64, 1, "C", readonly=True)
+"""numba type of a read-only (n,) int64 kernel argument (writable arrays pass too)."""
+FLAGS = types.Array(types.boolean, 1, "C", readonly=True)
+"""numba type of a read-only (n,) bool kernel argument."""
+POINTS = types.Array(types.float64, 2, "C", readonly=True)
+"""numba type of read-only (n, 3) float64 positions."""
+OUT_INDEX = types.int64[::1]
+"""numba type of an (n,) int64 array a kernel returns."""
+
+
+def kernel(signature):
+    """``numba.njit`` for one eager ``signature``, cached on disk, never fast-math.
+
+    Compiling (or loading from the cache) happens here, at import, so no call
+    pays for it; IEEE semantics are kept, so results match numpy's bit for bit.
+    Large outputs are allocated by `empty` and passed in.
+    """
+    return njit(signature, cache=True, nogil=True)
+
+
+def empty(shape: int | tuple[int, ...], dtype: type = np.int64) -> np.ndarray:
+    """An uninitialised C-contiguous array for a kernel's large output, on 4 KiB pages.
+
+    numpy advises the kernel to back arrays of 4 MiB and more with transparent huge
+    pages; on the shared 2-core VM faulting those in cost up to 1.3 s of system time
+    per √2 step at 1M faces (five times the step's own work), where 4 KiB pages (as
+    numba's allocator, and the peers' C++ ``new``, get) cost a steady 0.2 ms per MB.
+    """
+    shape = (shape,) if isinstance(shape, (int, np.integer)) else tuple(shape)
+    dtype = np.dtype(dtype)
+    return _bytes(int(np.prod(shape, dtype=np.int64)) * dtype.itemsize).view(dtype).reshape(shape)
+
+
+@kernel(types.uint8[::1](types.int64))
+def _bytes(size):  # pragma: no cover - compiled
+    return np.empty(size, np.uint8)
 
 
 def sizes_to_offsets(sizes: np.ndarray) -> np.ndarray:
@@ -47,6 +91,36 @@ def segment_any(mask: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     return np.logical_or.reduceat(mask, offsets[:-1])
 
 
+@kernel(types.float64(types.Array(types.float64, 1, "C", readonly=True), types.int64, types.int64))
+def pairwise_sum(values, start, num):  # pragma: no cover - compiled
+    """Sum of ``values[start:start + num]`` added in exactly numpy's pairwise order.
+
+    For kernels that must reproduce numpy's sums bit for bit: ``np.add.reduce`` (and
+    so `segment_sum`, whose segment ``[s, e)`` is ``values[s] + pairwise_sum(values,
+    s + 1, e - s - 1)``) adds short runs one by one from -0.0, runs up to 128 with
+    eight interleaved accumulators, and splits longer runs in two.
+    """
+    if num < 8:
+        res = -0.0
+        for i in range(start, start + num):
+            res += values[i]
+        return res
+    if num <= 128:
+        r = values[start : start + 8].copy()
+        i = 8
+        while i < num - num % 8:
+            for j in range(8):
+                r[j] += values[start + i + j]
+            i += 8
+        res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+        for rest in range(i, num):
+            res += values[start + rest]
+        return res
+    half = num // 2
+    half -= half % 8
+    return pairwise_sum(values, start, half) + pairwise_sum(values, start + half, num - half)
+
+
 def stable_argsort(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Stable sort of non-negative int64 keys (n,).
 
@@ -66,6 +140,89 @@ def stable_argsort(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return order, packed
     order = np.argsort(keys, kind="stable")
     return order, keys[order]
+
+
+def edge_groups(
+    corners: np.ndarray, offsets: np.ndarray, num_vertices: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Group the half-edges of CSR faces by undirected edge.
+
+    Half-edge ``c`` runs from ``corners[c]`` to the next corner of its face. The
+    result is exactly the stable sort of the keys ``min * V + max``, found by a
+    counting sort on ``min`` and an insertion sort of each bucket (about a
+    vertex's valence long) on ``max``: O(C), where a full sort is O(C log C).
+
+    Parameters
+    ----------
+    corners : (C,) int64 vertex of each corner, in ``[0, num_vertices)``
+    offsets : (F + 1,) int64 CSR face offsets
+    num_vertices : int
+
+    Returns
+    -------
+    order : (C,) int64 half-edges sorted by edge key, ties by index
+    first : (E,) int64 position in ``order`` of each edge's first half-edge
+    counts : (E,) int64 half-edges per edge; ``order[first[e]:first[e] + counts[e]]``
+        are edge ``e``'s, and edges are numbered in key order
+    """
+    if num_vertices >= 1 << 31 or len(corners) >= 1 << 32:  # the packed sort keys overflow
+        raise InvalidMeshError(
+            f"corners: {len(corners)} corners on {num_vertices} vertices, over 2**32 or 2**31"
+        )
+    order = empty(len(corners))
+    start = empty(num_vertices + 2)
+    start[:] = 0
+    # E <= C: the runs go to C-long buffers, of which only the first E entries are
+    # ever touched (so resident); the results are views of that part
+    first = empty(len(corners))
+    counts = empty(len(corners))
+    num_edges = _sort_edges(corners, offsets, order, start, first, counts)
+    return order, first[:num_edges], counts[:num_edges]
+
+
+@kernel(types.int64(INDEX, INDEX, OUT_INDEX, OUT_INDEX, OUT_INDEX, OUT_INDEX))
+def _sort_edges(corners, offsets, order, start, first, counts):  # pragma: no cover - compiled
+    """Fill ``order`` (C,) sorted by (min, max) vertex, then half-edge, and the edges'
+    ``first`` and ``counts``; return the number of edges E. ``start`` (V + 2,) zeros is
+    scratch: bucket v (of min vertex v) ends at ``[start[v], start[v + 1])``.
+
+    The scatter writes ``max << 32 | c`` into ``order`` (one write per half-edge, and
+    sorting the packed values orders ties by c); the fields are split at the end."""
+    for f in range(len(offsets) - 1):
+        lo, hi = offsets[f], offsets[f + 1]
+        for c in range(lo, hi):
+            start[min(corners[c], corners[c + 1 if c + 1 < hi else lo]) + 2] += 1
+    for v in range(2, len(start)):
+        start[v] += start[v - 1]
+    for f in range(len(offsets) - 1):  # stable scatter by min vertex
+        lo, hi = offsets[f], offsets[f + 1]
+        for c in range(lo, hi):
+            a, b = corners[c], corners[c + 1 if c + 1 < hi else lo]
+            i = start[min(a, b) + 1]
+            start[min(a, b) + 1] += 1
+            order[i] = (max(a, b) << 32) | c
+    e = -1
+    for v in range(len(start) - 2):  # sort each bucket by (max vertex, half-edge)
+        lo, hi = start[v], start[v + 1]
+        if hi - lo > 32:  # a pole: a library sort instead of a quadratic insertion sort
+            order[lo:hi] = np.sort(order[lo:hi])
+        else:
+            for i in range(lo + 1, hi):
+                key = order[i]
+                j = i - 1
+                while j >= lo and order[j] > key:
+                    order[j + 1] = order[j]
+                    j -= 1
+                order[j + 1] = key
+        high = -1
+        for i in range(lo, hi):  # runs of equal max vertex are the edges
+            if order[i] >> 32 != high:
+                high = order[i] >> 32
+                e += 1
+                first[e], counts[e] = i, 0
+            counts[e] += 1
+            order[i] &= 0xFFFFFFFF
+    return e + 1
 
 
 def select_segments(offsets: np.ndarray, keep: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
