@@ -19,8 +19,12 @@ RUN pip install . \
 
 USER procmod
 WORKDIR /home/procmod
+# The numba kernels compile once, here, into a cache the service user owns: a container
+# then starts in about 2 s instead of about 20 (numba recompiles on a different CPU model).
 ENV PROCMOD_HOST=0.0.0.0 \
-    PROCMOD_PORT=8000
+    PROCMOD_PORT=8000 \
+    NUMBA_CACHE_DIR=/home/procmod/.numba-cache
+RUN python -c "import modellib"
 EXPOSE 8000
 HEALTHCHECK --interval=30s --timeout=5s --start-period=20s --retries=3 \
     CMD ["python", "-m", "service", "--check"]

@@ -5,7 +5,8 @@ Start it with ``procmod serve`` or ``python -m service``; the app comes from
 
 - ``cli``, ``__main__``: the ``procmod`` console script (the library's commands plus ``serve``)
 - ``app``: the application factory (routers, middleware, handlers, static mount);
-  ``server``: uvicorn's side of slow clients (a deadline on request headers)
+  ``server``: uvicorn's side of slow clients (a deadline on request headers);
+  ``probe``: the health probe and the serving flags (no library import, so a probe is cheap)
 - ``routes``, ``fastpath``, ``methods``: parse requests (typed routes; cache-hit
   middleware; HEAD, OPTIONS and 405 with Allow on the API's paths)
 - ``deps``: what routes take from a request (the service, the format)

@@ -29,39 +29,15 @@ import uvicorn
 
 from modellib import cli as library
 
-from .config import Settings, get_settings
+from .config import get_settings
+from .probe import address, check, serve_arguments
 from .server import raise_open_files_limit, serve_options
-
-_WILDCARDS = {"0.0.0.0": "127.0.0.1", "::": "::1", "": "127.0.0.1"}
-
-
-def check(host: str, port: int, timeout: float = 3.0) -> bool:
-    """Whether ``GET /healthz`` answers 200 (a wildcard host is probed on loopback)."""
-    host = _WILDCARDS.get(host, host)
-    url = f"http://[{host}]:{port}/healthz" if ":" in host else f"http://{host}:{port}/healthz"
-    try:
-        with urllib.request.urlopen(url, timeout=timeout) as response:
-            return response.status == 200
-    except OSError:
-        return False
-
-
-def serve_arguments(parser: argparse.ArgumentParser) -> None:
-    """Declare ``--host``, ``--port``, ``--workers`` and ``--check`` on ``parser``."""
-    defaults = {name: Settings.model_fields[name].default for name in ("host", "port", "workers")}
-    parser.add_argument("--host", help=f"interface to bind (PROCMOD_HOST, {defaults['host']})")
-    parser.add_argument("--port", type=int, help=f"TCP port (PROCMOD_PORT, {defaults['port']})")
-    parser.add_argument(
-        "--workers", type=int, help=f"uvicorn workers (PROCMOD_WORKERS, {defaults['workers']})"
-    )
-    parser.add_argument("--check", action="store_true", help="probe /healthz and exit 0 or 1")
 
 
 def serve(args: argparse.Namespace) -> int:
     """Serve until interrupted, or probe a running service with ``--check``."""
     settings = get_settings()
-    host = settings.host if args.host is None else args.host
-    port = settings.port if args.port is None else args.port
+    host, port = address(args)
     if args.check:
         return library.EXIT_OK if check(host, port) else library.EXIT_FAILED
     workers = settings.workers if args.workers is None else args.workers

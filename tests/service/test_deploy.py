@@ -128,8 +128,13 @@ def free_port() -> int:
 
 
 def test_image_start_command_serves_and_its_healthcheck_passes(tmp_path):
+    """The image's build step fills its numba cache; then the start command answers
+    /healthz within 30 s, and the probe (which loads no kernels) passes."""
     port = free_port()
     env = {**os.environ, **image_env(), "PROCMOD_HOST": "127.0.0.1", "PROCMOD_PORT": str(port)}
+    env["NUMBA_CACHE_DIR"] = str(tmp_path / "numba-cache")  # the image's, fresh
+    (warm_up,) = [step for step in instructions("RUN") if "import modellib" in step]
+    subprocess.run(shlex.split(warm_up.replace("python", sys.executable, 1)), env=env, check=True)
     cmd = exec_form(instructions("CMD")[0])
     check = exec_form(instructions("HEALTHCHECK")[0].split("CMD", 1)[1])
     run = [sys.executable if c == "python" else c for c in cmd]
