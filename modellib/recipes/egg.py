@@ -13,6 +13,7 @@ import numpy as np
 from pydantic import model_validator
 
 from ..curves import Bezier
+from ..errors import ParameterError
 from ..model import Model
 from . import fields
 from .blocks import graft, patch_of, ring_faces, smooth, stand
@@ -33,6 +34,11 @@ EGG_CELLS = (1, 1, 1)  # a cube rounds into an ovoid; the spec's 2×3×2 stays a
 ARM_SPLIT = (0.42, 0.36, 0.22)  # upper arm, forearm, hand: fractions of the arm length
 LEG_SPLIT = (0.5, 0.42, 0.08)  # thigh, shin, ankle: fractions of the leg length
 MIN_FOOT = 0.02  # metres the foot must reach in front of the ankle before its toes
+# a thigh is at most this fraction of the egg's width: the legs' footprints sit 0.46 of it
+# apart, and thighs wider than 0.55 of it met (drawn at egg widths 0.2 and 0.45)
+LEGS_SPAN = 0.5
+ARM_FACING = 0.7  # an arm's footprint faces sideways within 45°
+ARM_GROWTH = 1.2  # and widens 1.2 times per try until it holds ``min_faces``
 
 
 class EggParams(RecipeParams):
@@ -65,6 +71,17 @@ class EggParams(RecipeParams):
     def _foot_fits(self) -> EggParams:
         ankle = ankle_depth(self.leg_thickness)
         fields.check_foot_reach(self.foot_length, self.toe_length, ankle, MIN_FOOT, "m")
+        return self
+
+    @model_validator(mode="after")
+    def _legs_fit(self) -> EggParams:
+        most = LEGS_SPAN * self.egg_width
+        if self.leg_thickness > most:
+            raise ParameterError(
+                "leg_thickness",
+                f"{self.leg_thickness} m thighs meet between the legs of an egg "
+                f"{self.egg_width} m wide; at most {most:.3g} m (half its width)",
+            )
         return self
 
     @property
@@ -142,16 +159,20 @@ def create_egg(p: EggParams, bottom: float) -> Model:
 def egg_and_footprints(p: EggParams) -> tuple[Model, dict, dict, float]:
     """The egg and the limb footprints on it: ``(model, arms, legs, step)``.
 
-    Arms grow from the sides at 40–60 % of the egg's middle band, legs from
-    downward faces on either side of the bottom, each footprint widened until it
-    holds ``min_faces`` faces; ``step`` is the ring length, about one egg face.
+    Arms grow from sideways faces at 40–60 % of the egg's middle band in y and z,
+    legs from downward faces on either side of the bottom, each footprint widened
+    until it holds ``min_faces`` faces; ``step`` is the ring length, about one egg face.
     """
     model = create_egg(p, bottom=p.leg_length)
     egg = model.selection("egg")
     n = p.min_faces
     band = egg.select(y=(0.4, 0.75))
-    arms = {"left": select_at_least(band, n, x=(0.98, 1.0), y=(0.4, 0.6)),
-            "right": select_at_least(band, n, x=(0.0, 0.02), y=(0.4, 0.6))}  # fmt: skip
+    # a compact patch facing sideways (not a slab at the widest x, which a taper moves
+    # below the band), widened in small steps: a footprint much wider than the arm
+    # folds its first ring as the arm narrows to its thickness
+    arms = {side: select_at_least(band, n, y=(0.4, 0.6), z=(0.4, 0.6),
+                                  facing=((out, 0.0, 0.0), ARM_FACING), growth=ARM_GROWTH)
+            for side, out in (("left", 1.0), ("right", -1.0))}  # fmt: skip
     base = egg.select(y=(0.0, 0.2))
     down = ((0.0, -1.0, 0.0), 0.5)
     # at most 30 % wide, so the two footprints never meet at the centre line

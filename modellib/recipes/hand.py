@@ -23,6 +23,7 @@ symmetric, so they are mirror images with no mirroring step.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -34,7 +35,7 @@ from ..curves import BSpline
 from ..errors import ParameterError, ThresholdNotReachedError
 from ..model import Model
 from ..selection import Selection
-from .shaping import AXIS, DEGREE, shape_side
+from .shaping import AXIS, DEGREE, off_root, shape_side
 
 NUM_FINGERS = 5
 FINGER_RINGS = 3  # extrusion rings of every finger and the thumb
@@ -57,6 +58,7 @@ THUMB_FOOTPRINTS = ((0.4, 0.3), (0.7, 0.3), (0.4, 0.1), (0.7, 0.1))
 # else the faces facing forward within these cones in these fractions (a short, flaring
 # or steeply tilted palm), the knuckles left out
 THUMB_FRONT = ((0.7, 0.0), (1.0, 0.2))
+THUMB_SIDE = (0.5, 1.0)  # the thumb's footprint lies in the palm's front half (z ratios)
 THUMB_MIN_DOT = 0.3  # the thumb grows at least this steeply out of its footprint
 TIP_WIDTH = 0.78  # a fingertip's width as a fraction of the finger's root
 TIP_THICKNESS = 0.72  # a fingertip's thickness as a fraction of the root
@@ -260,8 +262,10 @@ def thumb_direction(out: float) -> np.ndarray:
 
 
 def thumb_footprint(palm: Selection, out: float, name: str, knuckles: Selection) -> Selection:
-    """The palm's faces near the wrist that face the thumb's way (named ``name``), less
-    the ``knuckles``.
+    """The palm's faces near the wrist, in its front half (`THUMB_SIDE`), that face the
+    thumb's way (named ``name``), less the ``knuckles``: of those touching neither the
+    knuckles nor the forearm, else (a short palm) of those off the forearm, so that the
+    thumb's root ring meets neither when it can.
 
     Raises `ParameterError` when none of `THUMB_FOOTPRINTS`, nor `THUMB_FRONT` facing
     forward, holds any.
@@ -269,12 +273,19 @@ def thumb_footprint(palm: Selection, out: float, name: str, knuckles: Selection)
     d = tuple(thumb_direction(out))
     tries = [(reach, (d, cos)) for reach, cos in THUMB_FOOTPRINTS]
     tries += [(reach, ((0.0, 0.0, 1.0), cos)) for reach, cos in THUMB_FRONT]
-    for reach, facing in tries:
+    rest = palm - knuckles
+    clear = off_root(palm.model, rest)  # touching neither the forearm nor the knuckles
+    rest.release()
+    inner = off_root(palm.model, palm)  # a short palm's: off the forearm only
+    for pool, (reach, facing) in itertools.product((clear, inner), tries):
         wrist = (0.0, reach) if out > 0 else (1.0 - reach, 1.0)
-        sel = palm.select(x=wrist, facing=facing) - knuckles  # type: ignore[arg-type]
+        near = palm.select(x=wrist, z=THUMB_SIDE, facing=facing)  # type: ignore[arg-type]
+        sel = (near & pool) - knuckles
+        near.release()
         if sel.num_faces:
             named = palm.where(largest_pieces(palm.model, [sel])[0], name)
-            sel.release()
+            for done in (sel, clear, inner):
+                done.release()
             return named
         sel.release()
     raise ParameterError("hand", "the palm has no face near the wrist for the thumb")

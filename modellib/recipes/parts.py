@@ -26,7 +26,7 @@ from .face import FaceSpec, create_face
 from .foot import FOOT_RINGS, foot_curves, foot_model, grow_foot, toe_faces_bound
 from .hand import FINGER_SHARE, HandSpec, create_hands
 from .outlines import ARM, HEAD, LEG, NECK, Mark
-from .shaping import profile, round_mirrored, round_sections, stations
+from .shaping import flatten, profile, round_mirrored, round_sections, stations
 
 # Fewest extrusion rings per segment, so every outline has rings to act on.
 HEAD_RINGS = (2, 4)  # neck, head
@@ -175,8 +175,10 @@ def select_at_least(
     z: tuple[float, float] | None = None,
     facing: tuple[tuple[float, float, float], float] | None = None,
     max_width: float = 0.5,
+    growth: float = 2.0,
 ) -> Selection:
-    """``parent.select(x, y, z)``, its ratio slabs doubled until it holds ``min_faces``.
+    """``parent.select(x, y, z)``, its ratio slabs widened ``growth`` times (by 0.01 at
+    least) until it holds ``min_faces``; a small ``growth`` holds not many more.
 
     Slabs touching 0 or 1 grow away from that end, others about their middle; used
     where a thin slab (the seed's 1 %) may miss the faces of a curved base shape.
@@ -192,18 +194,17 @@ def select_at_least(
             raise EmptySelectionError(
                 f"min_faces: fewer than {min_faces} faces even in slabs {ratios}"
             )
-        ratios = {k: None if r is None else _widen(r) for k, r in ratios.items()}
+        ratios = {k: None if r is None else _widen(r, growth) for k, r in ratios.items()}
 
 
-def _widen(r: tuple[float, float]) -> tuple[float, float]:
+def _widen(r: tuple[float, float], growth: float) -> tuple[float, float]:
     lo, hi = r
-    w = hi - lo
+    grow = max((hi - lo) * (growth - 1), 0.01)
     if hi >= 1.0:
-        return (max(0.0, lo - max(w, 0.01)), 1.0)
+        return (max(0.0, lo - grow), 1.0)
     if lo <= 0.0:
-        return (0.0, min(1.0, hi + max(w, 0.01)))
-    grow = max(w, 0.01) / 2
-    return (max(0.0, lo - grow), min(1.0, hi + grow))
+        return (0.0, min(1.0, hi + grow))
+    return (max(0.0, lo - grow / 2), min(1.0, hi + grow / 2))
 
 
 def root_band(length: float) -> float:
@@ -249,12 +250,17 @@ def grow_limb(
     rings: Sequence[np.ndarray],
 ) -> Selection:
     """Segments named ``names`` extruded along ``axis`` in rings of ``rings`` (metres),
-    each segment a child of the one before; returns the first segment."""
+    each segment a child of the one before; returns the first segment. The first ring
+    is flattened across the axis (`flatten`): on a footprint that leans (a sloping
+    shoulder, an egg's curved side) every later ring is then one station along the
+    outline, so the outline cannot fold a ring whose ends lie at different stations."""
     direction = np.asarray(axis, dtype=np.float64)
     cap, parent = footprint, None
     for name, lengths in zip(names, rings, strict=True):
         region = cap if parent is None else within(model, parent, cap)
         cap = model.extrude(region, direction * lengths[0], label=name)
+        if parent is None:
+            flatten(model, cap, direction)
         for length in lengths[1:]:
             cap = model.extrude(cap, direction * length)
         parent = name

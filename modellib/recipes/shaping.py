@@ -22,6 +22,7 @@ SAMPLES = 64  # polyline segments per shaping call (curves of degree > 1); bisec
 TOL = 1e-6  # shaping tolerance relative to the part's extent: about a micrometre on a body
 DEGREE = 1  # limb outlines pass through their stations; the final smoothing rounds them
 AXIS = np.eye(3)
+FLAT = 1e-9  # `flatten`'s scale across its plane: a projection, less its zero determinant
 
 
 def shape_side(
@@ -53,6 +54,20 @@ def shape_side(
         samples=2 if curve.degree == 1 else SAMPLES,  # a polyline's breaks are its samples
         tol=TOL,
     )
+
+
+def flatten(model: Model, part: Selection, axis: Sequence[float]) -> None:
+    """Put ``part``'s vertices onto the plane across ``axis`` (a signed coordinate unit
+    vector) through its farthest point along it, so that a leaning ring grows straight
+    (a scaling along the axis about that plane by `FLAT`, which keeps the orientation)."""
+    direction = np.asarray(axis, dtype=np.float64)
+    a = int(np.argmax(np.abs(direction)))
+    lo, hi = part.bounding_box()
+    plane = hi[a] if direction[a] > 0 else lo[a]
+    matrix = np.eye(4)
+    matrix[a, a] = FLAT
+    matrix[a, 3] = plane * (1.0 - FLAT)
+    model.transform(matrix, part)
 
 
 def stations(lengths: Sequence[float], marks: Sequence[Mark]) -> np.ndarray:

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from pydantic import ValidationError
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
@@ -37,7 +38,7 @@ MAX_FACES = 60_000  # slider ends estimated above this are left to tests/reliabi
 
 def slider_cases() -> list[tuple[str, dict]]:
     """Each recipe at its defaults, then each foot slider alone at its minimum and maximum
-    (those the estimate allows)."""
+    (those the cross-field checks and the estimate allow)."""
     cases = []
     for name in RECIPES:
         recipe = recipes.get(name)
@@ -46,7 +47,11 @@ def slider_cases() -> list[tuple[str, dict]]:
         for field in SLIDERS:
             for end in ("minimum", "maximum") if field in props else ():
                 values = {field: props[field][end]}
-                if recipe.params(values).estimate_faces() <= MAX_FACES:
+                try:
+                    params = recipe.params(values)
+                except ValidationError:  # the cross-field checks reject it
+                    continue
+                if params.estimate_faces() <= MAX_FACES:
                     cases.append((name, values))
     return cases
 
@@ -229,7 +234,7 @@ def test_drawn_humans_have_solid_feet(num_toes, threshold, cells, smooth, foot, 
 @settings(max_examples=8, deadline=None)
 @given(
     levels=st.integers(8, 11),
-    thickness=st.floats(0.04, 0.3),
+    thickness=st.floats(0.04, egg.LEGS_SPAN * egg.EggParams().egg_width),
     num_toes=st.integers(1, 10),
     threshold=st.integers(1, 64),
     smooth=st.integers(0, 2),
