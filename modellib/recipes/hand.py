@@ -263,9 +263,9 @@ def thumb_direction(out: float) -> np.ndarray:
 
 def thumb_footprint(palm: Selection, out: float, name: str, knuckles: Selection) -> Selection:
     """The palm's faces near the wrist, in its front half (`THUMB_SIDE`), that face the
-    thumb's way (named ``name``), less the ``knuckles``: of those touching neither the
-    knuckles nor the forearm, else (a short palm) of those off the forearm, so that the
-    thumb's root ring meets neither when it can.
+    thumb's way (named ``name``), less the ``knuckles``: at each try, those touching
+    neither the knuckles nor the forearm if any (a palm of many rings), so that the
+    thumb's root ring meets neither, else any.
 
     Raises `ParameterError` when none of `THUMB_FOOTPRINTS`, nor `THUMB_FRONT` facing
     forward, holds any.
@@ -276,16 +276,15 @@ def thumb_footprint(palm: Selection, out: float, name: str, knuckles: Selection)
     rest = palm - knuckles
     clear = off_root(palm.model, rest)  # touching neither the forearm nor the knuckles
     rest.release()
-    inner = off_root(palm.model, palm)  # a short palm's: off the forearm only
-    for pool, (reach, facing) in itertools.product((clear, inner), tries):
+    for (reach, facing), pool in itertools.product(tries, (clear, palm)):
         wrist = (0.0, reach) if out > 0 else (1.0 - reach, 1.0)
         near = palm.select(x=wrist, z=THUMB_SIDE, facing=facing)  # type: ignore[arg-type]
         sel = (near & pool) - knuckles
         near.release()
         if sel.num_faces:
             named = palm.where(largest_pieces(palm.model, [sel])[0], name)
-            for done in (sel, clear, inner):
-                done.release()
+            sel.release()
+            clear.release()
             return named
         sel.release()
     raise ParameterError("hand", "the palm has no face near the wrist for the thumb")

@@ -248,18 +248,22 @@ def grow_limb(
     axis: tuple[float, float, float],
     names: Sequence[str],
     rings: Sequence[np.ndarray],
+    *,
+    flat_root: bool = True,
 ) -> Selection:
     """Segments named ``names`` extruded along ``axis`` in rings of ``rings`` (metres),
-    each segment a child of the one before; returns the first segment. The first ring
-    is flattened across the axis (`flatten`): on a footprint that leans (a sloping
-    shoulder, an egg's curved side) every later ring is then one station along the
-    outline, so the outline cannot fold a ring whose ends lie at different stations."""
+    each segment a child of the one before; returns the first segment. With
+    ``flat_root`` the first ring is flattened across the axis (`flatten`): on a
+    footprint that leans (a sloping shoulder on a coarse torso, an egg's curved side)
+    every later ring is then at one station of the outline, which would otherwise fold
+    a ring whose ends lie at different stations. The footprint's inside goes along, so
+    the limb's end (a hand's knuckles, a sole) is flat too."""
     direction = np.asarray(axis, dtype=np.float64)
     cap, parent = footprint, None
     for name, lengths in zip(names, rings, strict=True):
         region = cap if parent is None else within(model, parent, cap)
         cap = model.extrude(region, direction * lengths[0], label=name)
-        if parent is None:
+        if parent is None and flat_root:
             flatten(model, cap, direction)
         for length in lengths[1:]:
             cap = model.extrude(cap, direction * length)
@@ -275,7 +279,9 @@ def grow_head(
 ) -> Selection:
     """A neck (named ``neck``) and a head (``name``, its child) extruded up from ``footprint``,
     with rings at the outlines' stations; the neck and head are rounded (`round_sections`)."""
-    limb = grow_limb(model, footprint, UP, (neck, name), head.ring_lengths(step))
+    # not flattened: the neck's root barely leans, and flat, the head's sections came out
+    # squarer (1.503 at 6 torso cells, test_human_shape allows 1.5)
+    limb = grow_limb(model, footprint, UP, (neck, name), head.ring_lengths(step), flat_root=False)
     round_sections(model, limb, limb, UP, blend=head.ring_lengths(step)[0][0])
     return limb
 
