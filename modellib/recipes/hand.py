@@ -58,7 +58,7 @@ THUMB_FOOTPRINTS = ((0.4, 0.3), (0.7, 0.3), (0.4, 0.1), (0.7, 0.1))
 # else the faces facing forward within these cones in these fractions (a short, flaring
 # or steeply tilted palm), the knuckles left out
 THUMB_FRONT = ((0.7, 0.0), (1.0, 0.2))
-THUMB_SIDE = (0.5, 1.0)  # the thumb's footprint lies in the palm's front half (z ratios)
+THUMB_SIDE = (0.7, 1.0)  # the thumb's footprint lies in the palm's front (z ratios)
 THUMB_MIN_DOT = 0.3  # the thumb grows at least this steeply out of its footprint
 TIP_WIDTH = 0.78  # a fingertip's width as a fraction of the finger's root
 TIP_THICKNESS = 0.72  # a fingertip's thickness as a fraction of the root
@@ -262,7 +262,7 @@ def thumb_direction(out: float) -> np.ndarray:
 
 
 def thumb_footprint(palm: Selection, out: float, name: str, knuckles: Selection) -> Selection:
-    """The palm's faces near the wrist, in its front half (`THUMB_SIDE`), that face the
+    """The palm's faces near the wrist, at its front (`THUMB_SIDE`), that face the
     thumb's way (named ``name``), less the ``knuckles``: at each try, those touching
     neither the knuckles nor the forearm if any (a palm of many rings), so that the
     thumb's root ring meets neither, else any.
