@@ -26,7 +26,7 @@ from .face import FaceSpec, create_face
 from .foot import FOOT_RINGS, foot_curves, foot_model, grow_foot, toe_faces_bound
 from .hand import FINGER_SHARE, HandSpec, create_hands
 from .outlines import ARM, HEAD, LEG, NECK, Mark
-from .shaping import profile, round_mirrored, round_sections, stations
+from .shaping import flatten, profile, round_mirrored, round_sections, stations
 
 # Fewest extrusion rings per segment, so every outline has rings to act on.
 HEAD_RINGS = (2, 4)  # neck, head
@@ -175,8 +175,10 @@ def select_at_least(
     z: tuple[float, float] | None = None,
     facing: tuple[tuple[float, float, float], float] | None = None,
     max_width: float = 0.5,
+    growth: float = 2.0,
 ) -> Selection:
-    """``parent.select(x, y, z)``, its ratio slabs doubled until it holds ``min_faces``.
+    """``parent.select(x, y, z)``, its ratio slabs widened ``growth`` times (by 0.01 at
+    least) until it holds ``min_faces``; a small ``growth`` holds not many more.
 
     Slabs touching 0 or 1 grow away from that end, others about their middle; used
     where a thin slab (the seed's 1 %) may miss the faces of a curved base shape.
@@ -192,18 +194,17 @@ def select_at_least(
             raise EmptySelectionError(
                 f"min_faces: fewer than {min_faces} faces even in slabs {ratios}"
             )
-        ratios = {k: None if r is None else _widen(r) for k, r in ratios.items()}
+        ratios = {k: None if r is None else _widen(r, growth) for k, r in ratios.items()}
 
 
-def _widen(r: tuple[float, float]) -> tuple[float, float]:
+def _widen(r: tuple[float, float], growth: float) -> tuple[float, float]:
     lo, hi = r
-    w = hi - lo
+    grow = max((hi - lo) * (growth - 1), 0.01)
     if hi >= 1.0:
-        return (max(0.0, lo - max(w, 0.01)), 1.0)
+        return (max(0.0, lo - grow), 1.0)
     if lo <= 0.0:
-        return (0.0, min(1.0, hi + max(w, 0.01)))
-    grow = max(w, 0.01) / 2
-    return (max(0.0, lo - grow), min(1.0, hi + grow))
+        return (0.0, min(1.0, hi + grow))
+    return (max(0.0, lo - grow / 2), min(1.0, hi + grow / 2))
 
 
 def root_band(length: float) -> float:
@@ -247,14 +248,23 @@ def grow_limb(
     axis: tuple[float, float, float],
     names: Sequence[str],
     rings: Sequence[np.ndarray],
+    *,
+    flat_root: bool = True,
 ) -> Selection:
     """Segments named ``names`` extruded along ``axis`` in rings of ``rings`` (metres),
-    each segment a child of the one before; returns the first segment."""
+    each segment a child of the one before; returns the first segment. With
+    ``flat_root`` the first ring is flattened across the axis (`flatten`): on a
+    footprint that leans (a sloping shoulder on a coarse torso, an egg's curved side)
+    every later ring is then at one station of the outline, which would otherwise fold
+    a ring whose ends lie at different stations. The footprint's inside goes along, so
+    the limb's end (a hand's knuckles, a sole) is flat too."""
     direction = np.asarray(axis, dtype=np.float64)
     cap, parent = footprint, None
     for name, lengths in zip(names, rings, strict=True):
         region = cap if parent is None else within(model, parent, cap)
         cap = model.extrude(region, direction * lengths[0], label=name)
+        if parent is None and flat_root:
+            flatten(model, cap, direction)
         for length in lengths[1:]:
             cap = model.extrude(cap, direction * length)
         parent = name
@@ -269,7 +279,9 @@ def grow_head(
 ) -> Selection:
     """A neck (named ``neck``) and a head (``name``, its child) extruded up from ``footprint``,
     with rings at the outlines' stations; the neck and head are rounded (`round_sections`)."""
-    limb = grow_limb(model, footprint, UP, (neck, name), head.ring_lengths(step))
+    # not flattened: the neck's root barely leans, and flat, the head's sections came out
+    # squarer (1.503 at 6 torso cells, test_human_shape allows 1.5)
+    limb = grow_limb(model, footprint, UP, (neck, name), head.ring_lengths(step), flat_root=False)
     round_sections(model, limb, limb, UP, blend=head.ring_lengths(step)[0][0])
     return limb
 
