@@ -37,6 +37,8 @@ MAX_INFLUENCES = 4
 BAND = 1.5
 #: Weights below this are dropped before renormalising.
 MIN_WEIGHT = 1e-3
+#: The least a band vertex weighs, as a fraction of the band's mean vertex area.
+MASS_FLOOR = 1e-9
 #: Weights are multiples of 1 / QUANTUM, so float32 sums of them are exact.
 QUANTUM = 1 << 16
 #: A loop is on a side of its parent (and its centre is pushed inward) when the
@@ -439,8 +441,10 @@ def skin_weights(
     share = np.bincount(
         mine[at] * num + np.repeat(tri_part, 3)[at], np.repeat(area, 3)[at], len(free) * num
     ).reshape(len(free), num)
-    mass = share.sum(axis=1) / 3.0
     own[free] = np.argmax(share, axis=1)
+    # a vertex of degenerate triangles only (a self-intersecting drawn model) has no
+    # area: a floor keeps its heat, and so the system, positive definite
+    mass = np.maximum(share.sum(axis=1) / 3.0, MASS_FLOOR * share.sum() / len(free))
     span = max(float(np.ptp(vertices, axis=0).max()), np.finfo(np.float64).tiny)
     heat = mass / np.maximum(_nearest_bone(vertices[free], joints, ends), 1e-3 * span) ** 2
     diagonal = np.zeros(n)

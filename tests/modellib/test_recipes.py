@@ -49,11 +49,7 @@ def slider_ends(name: str) -> list[dict]:
 
 #: issue 13's open cases: the slider ends that still intersect, by recipe (an end listed
 #: here that stops intersecting fails the test, so the list only shrinks)
-INTERSECTING_ENDS = {
-    "egg_human": [{"taper": 0.5}, {"levels": 11}, {"min_faces": 16}, {"arm_thickness": 0.2},
-                  {"leg_thickness": 0.3}],
-    "human": [slider_ends("human")[0]],
-}  # fmt: skip
+INTERSECTING_ENDS = {"egg_human": [{"levels": 11}]}
 #: recipes some drawn parameter sets of which still intersect (issue 13)
 INTERSECTING_DRAWS = {"egg_human", "human", "quadruped"}
 
