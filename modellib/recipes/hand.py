@@ -58,7 +58,9 @@ THUMB_FOOTPRINTS = ((0.4, 0.3), (0.7, 0.3), (0.4, 0.1), (0.7, 0.1))
 # else the faces facing forward within these cones in these fractions (a short, flaring
 # or steeply tilted palm), the knuckles left out
 THUMB_FRONT = ((0.7, 0.0), (1.0, 0.2))
-THUMB_SIDE = (0.7, 1.0)  # the thumb's footprint lies in the palm's front (z ratios)
+# the thumb's footprint lies in the palm's front (z ratios): its front 30 % where that
+# holds a face (on a thick palm the front half reaches its underside), else its front half
+THUMB_SIDES = ((0.7, 1.0), (0.5, 1.0))
 THUMB_MIN_DOT = 0.3  # the thumb grows at least this steeply out of its footprint
 TIP_WIDTH = 0.78  # a fingertip's width as a fraction of the finger's root
 TIP_THICKNESS = 0.72  # a fingertip's thickness as a fraction of the root
@@ -262,13 +264,13 @@ def thumb_direction(out: float) -> np.ndarray:
 
 
 def thumb_footprint(palm: Selection, out: float, name: str, knuckles: Selection) -> Selection:
-    """The palm's faces near the wrist, at its front (`THUMB_SIDE`), that face the
+    """The palm's faces near the wrist, at its front (`THUMB_SIDES`), that face the
     thumb's way (named ``name``), less the ``knuckles``: at each try, those touching
     neither the knuckles nor the forearm if any (a palm of many rings), so that the
     thumb's root ring meets neither, else any.
 
     Raises `ParameterError` when none of `THUMB_FOOTPRINTS`, nor `THUMB_FRONT` facing
-    forward, holds any.
+    forward, holds any on either side.
     """
     d = tuple(thumb_direction(out))
     tries = [(reach, (d, cos)) for reach, cos in THUMB_FOOTPRINTS]
@@ -276,9 +278,9 @@ def thumb_footprint(palm: Selection, out: float, name: str, knuckles: Selection)
     rest = palm - knuckles
     clear = off_root(palm.model, rest)  # touching neither the forearm nor the knuckles
     rest.release()
-    for (reach, facing), pool in itertools.product(tries, (clear, palm)):
+    for side, (reach, facing), pool in itertools.product(THUMB_SIDES, tries, (clear, palm)):
         wrist = (0.0, reach) if out > 0 else (1.0 - reach, 1.0)
-        near = palm.select(x=wrist, z=THUMB_SIDE, facing=facing)  # type: ignore[arg-type]
+        near = palm.select(x=wrist, z=side, facing=facing)  # type: ignore[arg-type]
         sel = (near & pool) - knuckles
         near.release()
         if sel.num_faces:

@@ -39,6 +39,7 @@ from .registry import RecipeParams, describe, param, register
 LID_GAP = 0.002  # metres between trunk rim and closed lid, so the shells never touch
 LID_CELLS = (16, 2, 2)  # enough columns along x for the arch
 TOE_THRESHOLD = 2  # faces per toe before it is grown (Algorithm 4)
+FOOT_ROOM = 0.8  # the most of the leg rows' spacing one foot may take
 HUMAN = HumanParams()  # the legs are the default human's, scaled to leg_length
 
 
@@ -87,19 +88,32 @@ def leg_footprint(p: LuggageParams) -> float:
     return min(0.6 * p.length / per_row, 0.3 * p.depth, 0.12)
 
 
+def leg_margin(p: LuggageParams) -> float:
+    """Distance of the leg rows from the trunk's front and back (m)."""
+    return min(p.wall_thickness, 0.1 * p.depth)
+
+
+def row_spacing(p: LuggageParams) -> float:
+    """Distance between the front and back rows of footprints (m)."""
+    return p.depth - 2 * leg_margin(p) - leg_footprint(p)
+
+
 def leg_spec(p: LuggageParams) -> LegSpec:
     """The default human's leg scaled so that it measures ``leg_length`` from hip to
     floor, with ``num_toes`` toes, and a thigh no wider than the human's in
     proportion, however wide the footprint."""
     heads = HUMAN.leg_spec(HUMAN.heads_tall * HUMAN.leg_ratio, 1.0)  # in head units
     head = p.leg_length / (HUMAN.heads_tall * HUMAN.leg_ratio)
+    # a back-row foot must stop short of the front-row heel: long legs on a shallow
+    # trunk get feet scaled down to `FOOT_ROOM` of the rows' spacing
+    foot = min(head, FOOT_ROOM * row_spacing(p) / heads.foot_length)
     return dataclasses.replace(
         heads,
         thigh=heads.thigh * head,
         shin=heads.shin * head,
         ankle=heads.ankle * head,
-        foot_length=heads.foot_length * head,
-        toe_length=heads.toe_length * head,
+        foot_length=heads.foot_length * foot,
+        toe_length=heads.toe_length * foot,
         num_toes=p.num_toes,
         toe_threshold=TOE_THRESHOLD,
         thickness=min(leg_footprint(p), 0.3 * p.leg_length),
@@ -117,8 +131,8 @@ def trunk(p: LuggageParams) -> tuple[Model, Selection, list[Selection]]:
     per_row, side, w = p.num_legs // 2, leg_footprint(p), p.wall_thickness
     centres = (np.arange(per_row) + 0.5) * p.length / per_row
     leg_x = np.concatenate([centres - side / 2, centres + side / 2])
-    margin = min(w, 0.1 * p.depth)
-    rows = (margin, p.depth - margin - side)
+    margin = leg_margin(p)
+    rows = (margin, margin + row_spacing(p))
     xs = breakpoints(0.0, w, p.length - w, p.length, *leg_x)
     zs = breakpoints(0.0, w, p.depth - w, p.depth, *rows, *(r + side for r in rows))
     model = Model.block(xs, [0.0, p.height], zs)
