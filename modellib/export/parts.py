@@ -20,12 +20,13 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
+from numba import types
 
 from .. import grouping
 from ..errors import ExportError
 from ..partition import ROOT_NAME, Parts, assign_parts
 from ..selection import NAME_PATTERN
-from ..topology import Topology, face_area_vectors, fan_triangles
+from ..topology import face_area_vectors
 
 if TYPE_CHECKING:
     from ..model import Model
@@ -149,7 +150,6 @@ def split_parts(
     face_part: np.ndarray,
     num_parts: int,
     crease_angle: float = CREASE_ANGLE,
-    topology: Topology | None = None,
 ) -> PartMeshes:
     """Fan-triangulate the faces part by part, with crease-angle vertex normals.
 
@@ -163,55 +163,53 @@ def split_parts(
     Parameters
     ----------
     vertices : (V, 3) float64
-    corners : (C,) int64
+    corners : (C,) int64; no face repeats a vertex (as `Model` checks)
     offsets : (F + 1,) int64
     face_part : (F,) int64 part of each face, in [0, num_parts)
     num_parts : int
     crease_angle : degrees in [0, 180]
-    topology : the `Topology` of these faces, if already computed
 
     Returns
     -------
     PartMeshes, vertices and triangles grouped by part; within a part, vertices are
-    in the order of their fans' root corners (see `grouping.path_roots`) and
-    triangles in face order.
+    in the order of their fans' root corners (a closed fan's smallest corner, an
+    open fan's last) and triangles in face order.
     """
-    cos_crease = np.cos(np.radians(check_crease_angle(crease_angle)))
-    topo = topology if topology is not None else Topology(len(vertices), corners, offsets)
-    # per-axis columns (3, F): 1-D gathers are about twice as fast as row gathers
-    area = np.ascontiguousarray(face_area_vectors(vertices, corners, offsets).T)
-    length = np.sqrt(area[0] * area[0] + area[1] * area[1] + area[2] * area[2])
-    face = topo.face_of_corner
-    fan = _fan_roots(
-        corners,
-        topo.next_corner,
-        *_smooth_links(topo, corners, area, length, cos_crease),
-        len(vertices),
-    )
-    fan_id, num_fans = _compact(fan)
-    fan_normals = _fan_normals(fan_id, face, area, num_fans)
-    corner_vertex, roots, root_part = _number_fans(
-        _part_fans(fan, face_part[face], num_parts), face, face_part, num_parts
-    )
-    normals = fan_normals[fan_id[roots]]
-    del fan, fan_id  # (C,): drop them before the per-corner work below
-
-    face_order = _stable_order(face_part, num_parts)
-    triangles, tri_face = _part_triangles(corner_vertex, offsets, face_order)
+    cos_crease = float(np.cos(np.radians(check_crease_angle(crease_angle))))
+    corners = np.ascontiguousarray(corners, dtype=np.int64)
+    offsets = np.ascontiguousarray(offsets, dtype=np.int64)
+    face_part = np.ascontiguousarray(face_part, dtype=np.int64)
+    area = np.ascontiguousarray(face_area_vectors(vertices, corners, offsets))
+    num = len(corners)
+    start, at, face = grouping.empty(len(vertices) + 1), grouping.empty(num), grouping.empty(num)
+    _corners_by_vertex(corners, offsets, start, at, face)
+    piece, fan = grouping.empty(num), grouping.empty(num)
+    _crease_pieces(corners, offsets, face, start, at, area, cos_crease, face_part, piece, fan)
+    vid, roots = grouping.empty(num), grouping.empty(num)
+    vertex_counts = np.zeros(num_parts, dtype=np.int64)
+    n = _number_pieces(piece, face, face_part, vid, roots, vertex_counts)
+    positions, normals = grouping.empty((n, 3), np.float64), grouping.empty((n, 3), np.float64)
+    vertices = np.ascontiguousarray(vertices, dtype=np.float64)
+    _piece_normals(corners, start, at, face, area, vertices, fan, piece, vid, positions, normals)
+    del fan, vid, at, face  # (C,): drop them before the triangles
     tri_counts = np.bincount(face_part, weights=np.diff(offsets) - 2, minlength=num_parts)
+    triangle_offsets = grouping.sizes_to_offsets(tri_counts.astype(np.int64))
+    triangles = grouping.empty((int(triangle_offsets[-1]), 3))
+    triangle_face = grouping.empty(int(triangle_offsets[-1]))
+    _part_triangles(piece, offsets, face_part, triangle_offsets, triangles, triangle_face)
     return PartMeshes(
-        positions=vertices[corners[roots]],
+        positions=positions,
         normals=normals,
-        source_vertex=corners[roots],
-        vertex_offsets=grouping.sizes_to_offsets(np.bincount(root_part, minlength=num_parts)),
+        source_vertex=corners[roots[:n]],
+        vertex_offsets=grouping.sizes_to_offsets(vertex_counts),
         triangles=triangles,
-        triangle_offsets=grouping.sizes_to_offsets(tri_counts.astype(np.int64)),
-        triangle_face=tri_face,
+        triangle_offsets=triangle_offsets,
+        triangle_face=triangle_face,
     )
 
 
 def part_meshes(model: Model, parts: Parts, crease_angle: float = CREASE_ANGLE) -> PartMeshes:
-    """`split_parts` of ``model`` by ``parts``, reusing the model's cached topology."""
+    """`split_parts` of ``model`` by ``parts``."""
     return split_parts(
         model.vertices,
         model.corners,
@@ -219,7 +217,6 @@ def part_meshes(model: Model, parts: Parts, crease_angle: float = CREASE_ANGLE) 
         parts.face_part,
         parts.num_parts,
         crease_angle,
-        topology=model.topology,
     )
 
 
@@ -240,195 +237,166 @@ def export_parts(
     return Exported(extras, parts, part_meshes(model, parts, crease_angle))
 
 
-def _stable_order(keys: np.ndarray, num_keys: int) -> np.ndarray:
-    """Stable argsort of small non-negative ints (radix sort on 16-bit keys)."""
-    dtype = np.uint16 if num_keys <= np.iinfo(np.uint16).max + 1 else np.int64
-    return np.argsort(keys.astype(dtype), kind="stable")
+_INDEX, _OUT = grouping.INDEX, grouping.OUT_INDEX
+_AREAS = grouping.POINTS
+_OUT_POINTS = types.float64[:, ::1]
 
 
-def _smooth_links(
-    topo: Topology,
-    corners: np.ndarray,
-    area: np.ndarray,
-    length: np.ndarray,
-    cos_crease: float,
-) -> tuple[np.ndarray, np.ndarray]:
-    """The twin half-edges ``(h, t)`` (m,) int64 of the edges the crease split keeps smooth.
+@grouping.kernel(types.void(_INDEX, _INDEX, _OUT, _OUT, _OUT))
+def _corners_by_vertex(corners, offsets, start, at, face):  # pragma: no cover - compiled
+    """Counting sort of the corners by vertex: ``at[start[v]:start[v + 1]]`` are vertex
+    v's corners, ascending (``start`` (V + 1,), ``at`` (C,)); ``face`` (C,) each
+    corner's face."""
+    start[:] = 0
+    for f in range(len(offsets) - 1):
+        for c in range(offsets[f], offsets[f + 1]):
+            face[c] = f
+            start[corners[c] + 1] += 1
+    for v in range(1, len(start)):
+        start[v] += start[v - 1]
+    fill = start[:-1].copy()
+    for c in range(len(corners)):
+        at[fill[corners[c]]] = c
+        fill[corners[c]] += 1
 
-    An edge is smooth when its two faces traverse it in opposite directions and
-    have area vectors (``area`` (3, F), ``length`` (F,)) less than the crease
-    angle apart; a zero-area face joins its neighbours.
+
+@grouping.kernel(types.boolean(_AREAS, types.int64, types.int64, types.float64))
+def _smooth(area, f, g, cos_crease):  # pragma: no cover - compiled
+    """Whether faces f <= g (rows of ``area`` (F, 3)) are less than the crease apart.
+
+    ``dot >= cos * |a_f| * |a_g|``, multiplied in this order; a zero-area face passes.
     """
-    h, t = topo.twin_pairs
-    f, g = topo.face_of_corner[h], topo.face_of_corner[t]
-    dot = area[0][f] * area[0][g]
-    for k in (1, 2):
-        dot += area[k][f] * area[k][g]
-    bound = (cos_crease * length)[f]
-    bound *= length[g]
-    smooth = dot >= bound
-    smooth &= corners[t] == corners[topo.next_corner[h]]  # consistently oriented
-    return h[smooth], t[smooth]
+    dot = area[f, 0] * area[g, 0] + area[f, 1] * area[g, 1] + area[f, 2] * area[g, 2]
+    len_f = np.sqrt(area[f, 0] * area[f, 0] + area[f, 1] * area[f, 1] + area[f, 2] * area[f, 2])
+    len_g = np.sqrt(area[g, 0] * area[g, 0] + area[g, 1] * area[g, 1] + area[g, 2] * area[g, 2])
+    return dot >= cos_crease * len_f * len_g
 
 
-def _compact(roots: np.ndarray) -> tuple[np.ndarray, int]:
-    """Number the distinct values of ``roots`` (C,), each its own root, in ascending order.
+@grouping.kernel(
+    types.void(_INDEX, _INDEX, _INDEX, _INDEX, _INDEX, _AREAS, types.float64, _INDEX, _OUT, _OUT)
+)
+def _crease_pieces(
+    corners, offsets, face, start, at, area, cos_crease, face_part, piece, fan
+):  # pragma: no cover - compiled
+    """Root corner ``piece`` (C,) of each corner's fan piece within its part, and
+    ``fan`` (C,) the position in its vertex's ``at`` run of its fan's root.
 
-    Returns ``(ids (C,) int64, count)``.
+    Corner c at v (half-edge v -> w) is followed in its fan by the corner d at v
+    whose face has the half-edge w -> v, when the edge {v, w} has exactly those two
+    half-edges and their faces are `_smooth`. A closed fan is rooted at its smallest
+    corner, an open one at its last. Corners of the fan in another part than its
+    root's are rooted at the smallest corner of their (fan, part).
     """
-    is_root = np.zeros(len(roots), dtype=bool)
-    is_root[roots] = True
-    first = np.flatnonzero(is_root)
-    ids = np.empty(len(roots), dtype=np.int64)
-    ids[first] = np.arange(len(first), dtype=np.int64)
-    return ids[roots], len(first)
+    most = 0
+    for v in range(len(start) - 1):
+        most = max(most, start[v + 1] - start[v])
+    scratch = np.empty((4, most), np.int64)
+    head, tail, succ, root = scratch[0], scratch[1], scratch[2], scratch[3]
+    for v in range(len(start) - 1):
+        lo, k = start[v], start[v + 1] - start[v]
+        for i in range(k):
+            c = at[lo + i]
+            s, e = offsets[face[c]], offsets[face[c] + 1]
+            head[i] = corners[c + 1 if c + 1 < e else s]
+            tail[i] = corners[c - 1 if c > s else e - 1]
+        for i in range(k):
+            same, opposite, j = 0, 0, -1
+            for m in range(k):
+                same += head[m] == head[i]
+                if tail[m] == head[i]:
+                    opposite += 1
+                    j = m
+            f, g = face[at[lo + i]], face[at[lo + j]] if j >= 0 else 0
+            link = same == 1 and opposite == 1 and _smooth(area, min(f, g), max(f, g), cos_crease)
+            succ[i] = j if link else i
+            root[i] = -1
+        for i in range(k):  # walk to the path's end, or around the cycle for its minimum
+            x, low = i, i
+            while root[x] < 0 and succ[x] != x and succ[x] != i:
+                x = succ[x]
+                low = min(low, x)
+            r = root[x] if root[x] >= 0 else (x if succ[x] == x else low)
+            x = i
+            while root[x] < 0:
+                root[x] = r
+                x = succ[x]
+        for i in range(k):
+            r, part = root[i], face_part[face[at[lo + i]]]
+            p = r
+            if part != face_part[face[at[lo + r]]]:
+                p = 0
+                while root[p] != r or face_part[face[at[lo + p]]] != part:
+                    p += 1
+            piece[at[lo + i]] = at[lo + p]
+            fan[at[lo + i]] = r
 
 
-def _part_fans(fan: np.ndarray, corner_part: np.ndarray, num_parts: int) -> np.ndarray:
-    """Root corner (C,) of each corner's piece of its fan within its part.
-
-    A fan whose corners all lie in its root's part stays whole; the corners of a
-    fan in other parts are grouped by (fan, part), each group rooted at its
-    smallest corner.
-    """
-    seam = np.flatnonzero(corner_part != corner_part[fan])
-    if not len(seam):
-        return fan
-    order, keys = grouping.stable_argsort(fan[seam] * np.int64(num_parts) + corner_part[seam])
-    starts = np.ones(len(keys), dtype=bool)
-    np.not_equal(keys[1:], keys[:-1], out=starts[1:])
-    smallest = seam[order][starts]  # the stable sort keeps each group's corners ascending
-    pieces = fan.copy()
-    pieces[seam[order]] = np.repeat(smallest, np.diff(np.append(np.flatnonzero(starts), len(keys))))
-    return pieces
-
-
-def _number_fans(
-    fan: np.ndarray, face: np.ndarray, face_part: np.ndarray, num_parts: int
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Number the fans part by part, in the order of their root corners.
-
-    Parameters
-    ----------
-    fan : (C,) int64 root corner of each corner's fan
-    face : (C,) int64 face of each corner
-    face_part : (F,) int64 part of each face
-
-    Returns
-    -------
-    corner_vertex : (C,) int64 output vertex of each corner
-    roots : (N,) int64 root corner of each output vertex
-    root_part : (N,) int64 part of each output vertex, ascending
-    """
-    is_root = np.zeros(len(fan), dtype=bool)
-    is_root[fan] = True  # a fan's root is its own root
-    roots = np.flatnonzero(is_root)  # (N,) one corner per fan
-    order = _stable_order(face_part[face[roots]], num_parts)
-    roots = roots[order]
-    vertex_of_root = np.empty(len(fan), dtype=np.int64)
-    vertex_of_root[roots] = np.arange(len(roots), dtype=np.int64)
-    return vertex_of_root[fan], roots, face_part[face[roots]]
+@grouping.kernel(types.int64(_INDEX, _INDEX, _INDEX, _OUT, _OUT, _OUT))
+def _number_pieces(piece, face, face_part, vid, roots, counts):  # pragma: no cover - compiled
+    """Number the pieces part by part, in the order of their root corners: ``vid``
+    (C,) at each root, ``roots[:N]`` the root of each output vertex and ``counts``
+    (P,) zeros in, vertices per part out; return N."""
+    for c in range(len(piece)):
+        if piece[c] == c:
+            counts[face_part[face[c]]] += 1
+    fill = np.zeros(len(counts), np.int64)
+    for p in range(1, len(counts)):
+        fill[p] = fill[p - 1] + counts[p - 1]
+    for c in range(len(piece)):
+        if piece[c] == c:
+            p = face_part[face[c]]
+            vid[c] = fill[p]
+            roots[fill[p]] = c
+            fill[p] += 1
+    return fill[-1] if len(fill) else 0
 
 
-def _fan_normals(
-    corner_vertex: np.ndarray, face: np.ndarray, area: np.ndarray, n: int
-) -> np.ndarray:
-    """Unit sums (n, 3) of the area vectors ``area`` (3, F) of each output vertex's corners.
-
-    ``corner_vertex`` and ``face`` (C,) int64 give each corner's output vertex and
-    face; a vertex whose faces all have zero area gets ``_FALLBACK_NORMAL``.
-    """
-    weights = np.empty(len(face))  # one buffer for the three columns
-    sums = [
-        np.bincount(corner_vertex, weights=np.take(area[k], face, out=weights), minlength=n)
-        for k in range(3)
-    ]
-    norm = np.sqrt(sums[0] * sums[0] + sums[1] * sums[1] + sums[2] * sums[2])
-    normals = np.empty((n, 3))
-    for k in range(3):
-        fallback = np.full(n, _FALLBACK_NORMAL[k])
-        normals[:, k] = np.divide(sums[k], norm, out=fallback, where=norm > 0)
-    return normals
-
-
-#: Largest vertex valence whose fan `_fan_roots` checks by walking it.
-_WALK_VALENCE = 8
-
-
-def _fan_roots(
-    corners: np.ndarray, nxt: np.ndarray, h: np.ndarray, t: np.ndarray, num_vertices: int
-) -> np.ndarray:
-    """Root corner of the fan of each corner, fans being joined across smooth edges.
-
-    Half-edge ``c`` runs v -> w; when it is joined to its twin ``u`` (w -> v), the
-    corner ``next(u)`` at v follows ``c`` in its fan, so the fans are the disjoint
-    paths and cycles of `grouping.successor_roots`, and so are the roots. Most
-    vertices have every corner joined and a single closed fan, rooted at its
-    smallest corner: walking the fan from any corner of the vertex finds that
-    corner and checks the fan is single (it returns to its start only after
-    visiting every corner of the vertex). Only the corners of the other vertices
-    go through pointer doubling.
-
-    Parameters
-    ----------
-    corners : (C,) int64
-    nxt : (C,) int64 next corner of the same face
-    h, t : (m,) int64 the twin half-edges of each smooth edge
-    num_vertices : int
-
-    Returns
-    -------
-    (C,) int64 root corner of each corner's fan (as `grouping.successor_roots`).
-    """
-    num = len(corners)
-    succ = np.arange(num, dtype=np.int64)
-    start = np.zeros(num_vertices, dtype=np.int64)
-    start[corners] = succ  # any corner of each vertex
-    linked = np.zeros(num, dtype=bool)
-    linked[h] = linked[t] = True
-    succ[h] = nxt[t]
-    succ[t] = nxt[h]
-    valence = np.bincount(corners, minlength=num_vertices)
-    general = valence > _WALK_VALENCE
-    general[corners[~linked]] = True  # an open fan
-    walked = np.flatnonzero(~general & (valence > 0))
-    first = start[walked]
-    need = valence[walked]
-    at, low, single = first, first, np.ones(len(walked), dtype=bool)
-    for step in range(1, int(need.max()) if len(walked) else 0):
-        at = succ[at]
-        low = np.minimum(low, at)
-        single &= (at != first) | (need <= step)
-    general[walked[~single]] = True
-    start[walked] = low
-    roots = start[corners]
-    sub = np.flatnonzero(general[corners])  # whole vertices, closed under succ
-    if len(sub):
-        local = np.empty(num, dtype=np.int64)
-        local[sub] = np.arange(len(sub), dtype=np.int64)
-        longest = int(valence[general].max())
-        roots[sub] = sub[grouping.successor_roots(local[succ[sub]], longest)]
-    return roots
+@grouping.kernel(
+    types.void(
+        _INDEX, _INDEX, _INDEX, _INDEX, _AREAS, _AREAS, _INDEX, _OUT, _INDEX, _OUT_POINTS,
+        _OUT_POINTS,
+    )
+)  # fmt: skip
+def _piece_normals(
+    corners, start, at, face, area, vertices, fan, piece, vid, positions, normals
+):  # pragma: no cover - compiled
+    """Each output vertex's position and unit normal (N, 3), the sum of its fan's face
+    area vectors in corner order (``_FALLBACK_NORMAL`` for a zero sum); ``piece``
+    (C,) becomes each corner's output vertex."""
+    most = 0
+    for v in range(len(start) - 1):
+        most = max(most, start[v + 1] - start[v])
+    sums = np.empty((most, 3))
+    for v in range(len(start) - 1):
+        lo, k = start[v], start[v + 1] - start[v]
+        sums[:k] = 0.0
+        for i in range(k):
+            for a in range(3):
+                sums[fan[at[lo + i]], a] += area[face[at[lo + i]], a]
+        for i in range(k):
+            c = at[lo + i]
+            if piece[c] == c:
+                s = sums[fan[c]]
+                norm = np.sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2])
+                for a in range(3):
+                    positions[vid[c], a] = vertices[corners[c], a]
+                    normals[vid[c], a] = s[a] / norm if norm > 0 else _FALLBACK_NORMAL[a]
+        for i in range(k):
+            piece[at[lo + i]] = vid[piece[at[lo + i]]]
 
 
+@grouping.kernel(types.void(_INDEX, _INDEX, _INDEX, _INDEX, types.int64[:, ::1], _OUT))
 def _part_triangles(
-    corner_vertex: np.ndarray, offsets: np.ndarray, face_order: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """Fan triangles of the faces taken in ``face_order``.
-
-    Returns
-    -------
-    triangles : (T, 3) int64 output vertices (``corner_vertex`` of the corners)
-    triangle_face : (T,) int64 source face of each triangle
-    """
-    sizes = np.diff(offsets)
-    if len(sizes) and np.all(sizes == sizes[0]):  # one face size: a (F, k) grid of corners
-        k = int(sizes[0])
-        grid = np.take(corner_vertex.reshape(-1, k), face_order, axis=0)
-        fan = np.arange(1, k - 1)
-        slots = np.stack([np.zeros_like(fan), fan, fan + 1], axis=1).ravel()  # (3 (k - 2),)
-        return np.take(grid, slots, axis=1).reshape(-1, 3), np.repeat(face_order, k - 2)
-    sizes = sizes[face_order]
-    slots, tri_rank = fan_triangles(grouping.sizes_to_offsets(sizes))
-    shift = offsets[face_order] - (np.cumsum(sizes) - sizes)  # (F,) slot -> corner
-    return corner_vertex[slots + shift[tri_rank, None]], face_order[tri_rank]
+    corner_vertex, offsets, face_part, triangle_offsets, triangles, triangle_face
+):  # pragma: no cover - compiled
+    """Fan triangles (T, 3) of ``corner_vertex`` (C,) and their faces (T,), part after
+    part (``triangle_offsets`` (P + 1,)), in face order within a part."""
+    fill = triangle_offsets[:-1].copy()
+    for f in range(len(offsets) - 1):
+        s, t = offsets[f], fill[face_part[f]]
+        for i in range(offsets[f + 1] - s - 2):
+            triangles[t + i, 0] = corner_vertex[s]
+            triangles[t + i, 1] = corner_vertex[s + i + 1]
+            triangles[t + i, 2] = corner_vertex[s + i + 2]
+            triangle_face[t + i] = f
+        fill[face_part[f]] = t + offsets[f + 1] - s - 2
