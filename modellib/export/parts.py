@@ -181,26 +181,28 @@ def split_parts(
     face_part = np.ascontiguousarray(face_part, dtype=np.int64)
     area = np.ascontiguousarray(face_area_vectors(vertices, corners, offsets))
     num = len(corners)
-    start, at, face = grouping.empty(len(vertices) + 1), grouping.empty(num), grouping.empty(num)
-    _corners_by_vertex(corners, offsets, start, at, face)
-    piece, fan = grouping.empty(num), grouping.empty(num)
-    _crease_pieces(corners, offsets, face, start, at, area, cos_crease, face_part, piece, fan)
-    vid, roots = grouping.empty(num), grouping.empty(num)
+    start = grouping.empty(len(vertices) + 1)
+    at, face, head, tail = (grouping.empty(num) for _ in range(4))
+    _corners_by_vertex(corners, offsets, start, at, face, head, tail)
+    piece, fan, is_root = grouping.empty(num), grouping.empty(num), np.zeros(num, dtype=bool)
+    _crease_pieces(start, at, face, head, tail, area, cos_crease, face_part, piece, fan, is_root)
+    vid, roots, corner_vertex = tail, head, head  # reuse the (C,) buffers
     vertex_counts = np.zeros(num_parts, dtype=np.int64)
-    n = _number_pieces(piece, face, face_part, vid, roots, vertex_counts)
-    positions, normals = grouping.empty((n, 3), np.float64), grouping.empty((n, 3), np.float64)
-    vertices = np.ascontiguousarray(vertices, dtype=np.float64)
-    _piece_normals(corners, start, at, face, area, vertices, fan, piece, vid, positions, normals)
-    del fan, vid, at, face  # (C,): drop them before the triangles
+    n = _number_pieces(is_root, offsets, face_part, vid, roots, vertex_counts)
+    source_vertex = corners[roots[:n]]
+    positions = np.ascontiguousarray(vertices, dtype=np.float64)[source_vertex]
+    normals = grouping.empty((n, 3), np.float64)
+    _piece_normals(start, at, face, area, fan, piece, vid, normals, corner_vertex)
+    del fan, vid, at, face, piece  # (C,): drop them before the triangles
     tri_counts = np.bincount(face_part, weights=np.diff(offsets) - 2, minlength=num_parts)
     triangle_offsets = grouping.sizes_to_offsets(tri_counts.astype(np.int64))
     triangles = grouping.empty((int(triangle_offsets[-1]), 3))
     triangle_face = grouping.empty(int(triangle_offsets[-1]))
-    _part_triangles(piece, offsets, face_part, triangle_offsets, triangles, triangle_face)
+    _part_triangles(corner_vertex, offsets, face_part, triangle_offsets, triangles, triangle_face)
     return PartMeshes(
         positions=positions,
         normals=normals,
-        source_vertex=corners[roots[:n]],
+        source_vertex=source_vertex,
         vertex_offsets=grouping.sizes_to_offsets(vertex_counts),
         triangles=triangles,
         triangle_offsets=triangle_offsets,
@@ -242,22 +244,25 @@ _AREAS = grouping.POINTS
 _OUT_POINTS = types.float64[:, ::1]
 
 
-@grouping.kernel(types.void(_INDEX, _INDEX, _OUT, _OUT, _OUT))
-def _corners_by_vertex(corners, offsets, start, at, face):  # pragma: no cover - compiled
-    """Counting sort of the corners by vertex: ``at[start[v]:start[v + 1]]`` are vertex
-    v's corners, ascending (``start`` (V + 1,), ``at`` (C,)); ``face`` (C,) each
-    corner's face."""
+@grouping.kernel(types.void(_INDEX, _INDEX, _OUT, _OUT, _OUT, _OUT, _OUT))
+def _corners_by_vertex(corners, offsets, start, at, face, head, tail):  # pragma: no cover
+    """Counting sort of the corners by vertex: ``at[start[v]:start[v + 1]]`` (``start``
+    (V + 1,), ``at`` (C,)) are vertex v's corners, ascending; at the same positions
+    ``face``, ``head`` and ``tail`` (C,) hold each one's face, next and previous vertex."""
     start[:] = 0
-    for f in range(len(offsets) - 1):
-        for c in range(offsets[f], offsets[f + 1]):
-            face[c] = f
-            start[corners[c] + 1] += 1
+    for c in range(len(corners)):
+        start[corners[c] + 1] += 1
     for v in range(1, len(start)):
         start[v] += start[v - 1]
     fill = start[:-1].copy()
-    for c in range(len(corners)):
-        at[fill[corners[c]]] = c
-        fill[corners[c]] += 1
+    for f in range(len(offsets) - 1):
+        s, e = offsets[f], offsets[f + 1]
+        for c in range(s, e):
+            i = fill[corners[c]]
+            fill[corners[c]] += 1
+            at[i], face[i] = c, f
+            head[i] = corners[c + 1 if c + 1 < e else s]
+            tail[i] = corners[c - 1 if c > s else e - 1]
 
 
 @grouping.kernel(types.boolean(_AREAS, types.int64, types.int64, types.float64))
@@ -273,13 +278,17 @@ def _smooth(area, f, g, cos_crease):  # pragma: no cover - compiled
 
 
 @grouping.kernel(
-    types.void(_INDEX, _INDEX, _INDEX, _INDEX, _INDEX, _AREAS, types.float64, _INDEX, _OUT, _OUT)
-)
+    types.void(
+        _INDEX, _INDEX, _INDEX, _INDEX, _INDEX, _AREAS, types.float64, _INDEX, _OUT, _OUT,
+        types.boolean[::1],
+    )
+)  # fmt: skip
 def _crease_pieces(
-    corners, offsets, face, start, at, area, cos_crease, face_part, piece, fan
+    start, at, face, head, tail, area, cos_crease, face_part, piece, fan, is_root
 ):  # pragma: no cover - compiled
-    """Root corner ``piece`` (C,) of each corner's fan piece within its part, and
-    ``fan`` (C,) the position in its vertex's ``at`` run of its fan's root.
+    """At each position of `_corners_by_vertex`'s order: ``piece`` (C,) the root corner
+    of the corner's fan piece within its part, ``fan`` (C,) the position in its
+    vertex's run of its fan's root; ``is_root`` (C,) False in, True at piece roots.
 
     Corner c at v (half-edge v -> w) is followed in its fan by the corner d at v
     whose face has the half-edge w -> v, when the edge {v, w} has exactly those two
@@ -290,26 +299,21 @@ def _crease_pieces(
     most = 0
     for v in range(len(start) - 1):
         most = max(most, start[v + 1] - start[v])
-    scratch = np.empty((4, most), np.int64)
-    head, tail, succ, root = scratch[0], scratch[1], scratch[2], scratch[3]
+    scratch = np.empty((2, most), np.int64)
+    succ, root = scratch[0], scratch[1]
     for v in range(len(start) - 1):
         lo, k = start[v], start[v + 1] - start[v]
-        for i in range(k):
-            c = at[lo + i]
-            s, e = offsets[face[c]], offsets[face[c] + 1]
-            head[i] = corners[c + 1 if c + 1 < e else s]
-            tail[i] = corners[c - 1 if c > s else e - 1]
-        for i in range(k):
+        for i in range(lo, lo + k):
             same, opposite, j = 0, 0, -1
-            for m in range(k):
+            for m in range(lo, lo + k):
                 same += head[m] == head[i]
                 if tail[m] == head[i]:
                     opposite += 1
                     j = m
-            f, g = face[at[lo + i]], face[at[lo + j]] if j >= 0 else 0
+            f, g = face[i], face[j] if j >= 0 else 0
             link = same == 1 and opposite == 1 and _smooth(area, min(f, g), max(f, g), cos_crease)
-            succ[i] = j if link else i
-            root[i] = -1
+            succ[i - lo] = j - lo if link else i - lo
+            root[i - lo] = -1
         for i in range(k):  # walk to the path's end, or around the cycle for its minimum
             x, low = i, i
             while root[x] < 0 and succ[x] != x and succ[x] != i:
@@ -321,48 +325,47 @@ def _crease_pieces(
                 root[x] = r
                 x = succ[x]
         for i in range(k):
-            r, part = root[i], face_part[face[at[lo + i]]]
+            r, part = root[i], face_part[face[lo + i]]
             p = r
-            if part != face_part[face[at[lo + r]]]:
+            if part != face_part[face[lo + r]]:
                 p = 0
-                while root[p] != r or face_part[face[at[lo + p]]] != part:
+                while root[p] != r or face_part[face[lo + p]] != part:
                     p += 1
-            piece[at[lo + i]] = at[lo + p]
-            fan[at[lo + i]] = r
+            piece[lo + i], fan[lo + i] = at[lo + p], r
+            is_root[at[lo + p]] = True
 
 
-@grouping.kernel(types.int64(_INDEX, _INDEX, _INDEX, _OUT, _OUT, _OUT))
-def _number_pieces(piece, face, face_part, vid, roots, counts):  # pragma: no cover - compiled
-    """Number the pieces part by part, in the order of their root corners: ``vid``
+@grouping.kernel(types.int64(types.boolean[::1], _INDEX, _INDEX, _OUT, _OUT, _OUT))
+def _number_pieces(is_root, offsets, face_part, vid, roots, counts):  # pragma: no cover
+    """Number the piece roots (``is_root`` (C,)) part by part, in corner order: ``vid``
     (C,) at each root, ``roots[:N]`` the root of each output vertex and ``counts``
     (P,) zeros in, vertices per part out; return N."""
-    for c in range(len(piece)):
-        if piece[c] == c:
-            counts[face_part[face[c]]] += 1
+    for f in range(len(offsets) - 1):
+        for c in range(offsets[f], offsets[f + 1]):
+            counts[face_part[f]] += is_root[c]
     fill = np.zeros(len(counts), np.int64)
     for p in range(1, len(counts)):
         fill[p] = fill[p - 1] + counts[p - 1]
-    for c in range(len(piece)):
-        if piece[c] == c:
-            p = face_part[face[c]]
-            vid[c] = fill[p]
-            roots[fill[p]] = c
-            fill[p] += 1
+    for f in range(len(offsets) - 1):
+        for c in range(offsets[f], offsets[f + 1]):
+            if is_root[c]:
+                vid[c] = fill[face_part[f]]
+                fill[face_part[f]] += 1
+    for c in range(len(is_root)):
+        if is_root[c]:
+            roots[vid[c]] = c
     return fill[-1] if len(fill) else 0
 
 
 @grouping.kernel(
-    types.void(
-        _INDEX, _INDEX, _INDEX, _INDEX, _AREAS, _AREAS, _INDEX, _OUT, _INDEX, _OUT_POINTS,
-        _OUT_POINTS,
-    )
-)  # fmt: skip
+    types.void(_INDEX, _INDEX, _INDEX, _AREAS, _INDEX, _INDEX, _INDEX, _OUT_POINTS, _OUT)
+)
 def _piece_normals(
-    corners, start, at, face, area, vertices, fan, piece, vid, positions, normals
+    start, at, face, area, fan, piece, vid, normals, corner_vertex
 ):  # pragma: no cover - compiled
-    """Each output vertex's position and unit normal (N, 3), the sum of its fan's face
-    area vectors in corner order (``_FALLBACK_NORMAL`` for a zero sum); ``piece``
-    (C,) becomes each corner's output vertex."""
+    """Each output vertex's unit normal (N, 3), the sum of its fan's face area vectors
+    in corner order (``_FALLBACK_NORMAL`` for a zero sum), and each corner's output
+    vertex ``corner_vertex`` (C,), from `_crease_pieces`'s arrays."""
     most = 0
     for v in range(len(start) - 1):
         most = max(most, start[v + 1] - start[v])
@@ -370,19 +373,16 @@ def _piece_normals(
     for v in range(len(start) - 1):
         lo, k = start[v], start[v + 1] - start[v]
         sums[:k] = 0.0
-        for i in range(k):
+        for i in range(lo, lo + k):
             for a in range(3):
-                sums[fan[at[lo + i]], a] += area[face[at[lo + i]], a]
-        for i in range(k):
-            c = at[lo + i]
-            if piece[c] == c:
-                s = sums[fan[c]]
+                sums[fan[i], a] += area[face[i], a]
+        for i in range(lo, lo + k):
+            corner_vertex[at[i]] = vid[piece[i]]
+            if piece[i] == at[i]:
+                s = sums[fan[i]]
                 norm = np.sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2])
                 for a in range(3):
-                    positions[vid[c], a] = vertices[corners[c], a]
-                    normals[vid[c], a] = s[a] / norm if norm > 0 else _FALLBACK_NORMAL[a]
-        for i in range(k):
-            piece[at[lo + i]] = vid[piece[at[lo + i]]]
+                    normals[vid[at[i]], a] = s[a] / norm if norm > 0 else _FALLBACK_NORMAL[a]
 
 
 @grouping.kernel(types.void(_INDEX, _INDEX, _INDEX, _INDEX, types.int64[:, ::1], _OUT))
