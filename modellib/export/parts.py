@@ -372,17 +372,21 @@ def _piece_normals(
     sums = np.empty((most, 3))
     for v in range(len(start) - 1):
         lo, k = start[v], start[v + 1] - start[v]
-        sums[:k] = 0.0
+        for i in range(k):
+            sums[i, 0] = sums[i, 1] = sums[i, 2] = 0.0
         for i in range(lo, lo + k):
             for a in range(3):
                 sums[fan[i], a] += area[face[i], a]
         for i in range(lo, lo + k):
-            corner_vertex[at[i]] = vid[piece[i]]
+            out = vid[piece[i]]
+            corner_vertex[at[i]] = out
             if piece[i] == at[i]:
-                s = sums[fan[i]]
-                norm = np.sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2])
+                r = fan[i]
+                norm = np.sqrt(
+                    sums[r, 0] * sums[r, 0] + sums[r, 1] * sums[r, 1] + sums[r, 2] * sums[r, 2]
+                )
                 for a in range(3):
-                    normals[vid[at[i]], a] = s[a] / norm if norm > 0 else _FALLBACK_NORMAL[a]
+                    normals[out, a] = sums[r, a] / norm if norm > 0 else _FALLBACK_NORMAL[a]
 
 
 @grouping.kernel(types.void(_INDEX, _INDEX, _INDEX, _INDEX, types.int64[:, ::1], _OUT))
