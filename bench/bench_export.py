@@ -1,4 +1,4 @@
-"""GLB export speed against trimesh's `export_glb` with normals (issue 6 target).
+"""GLB export speed against trimesh's `export_glb` with normals (issue 19 target: 3x).
 
 The model is a cube-sphere of about 1M triangles (quads projected onto the unit
 sphere, so the crease split keeps it smooth) with 12 named parts, 4 quadrants
@@ -30,7 +30,7 @@ from modellib.export import to_glb
 
 from .timing import Timing, print_rows, row
 
-TARGET_SPEEDUP = 2.0  # to_glb at least 2x faster than trimesh export_glb with normals
+TARGET_SPEEDUP = 3.0  # to_glb at least 3x faster than trimesh export_glb with normals
 
 
 def sphere_model(triangles: int) -> Model:
