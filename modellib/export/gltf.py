@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pygltflib as gl
 
+from .. import grouping
 from .._version import __version__
 from ..errors import ExportError
 from ..rig import Clip, Rig, build_rig, walk
@@ -172,7 +173,7 @@ def _build(parts: Parts, meshes: PartMeshes) -> tuple[gl.GLTF2, np.ndarray]:
         _padded(3 * int(t) * np.dtype(dtype).itemsize)
         for t, (dtype, _) in zip(counts, index_types, strict=True)
     ]
-    blob = np.zeros(24 * n + sum(index_bytes), dtype=np.uint8)
+    blob = grouping.empty(24 * n + sum(index_bytes), np.uint8)  # every byte written below
     positions = blob[: 12 * n].view(np.float32).reshape(n, 3)
     positions[:] = meshes.positions
     blob[12 * n : 24 * n].view(np.float32).reshape(n, 3)[:] = meshes.normals
@@ -197,6 +198,7 @@ def _build(parts: Parts, meshes: PartMeshes) -> tuple[gl.GLTF2, np.ndarray]:
                 out=blob[offset : offset + size].view(dtype).reshape(-1, 3),
                 casting="unsafe",
             )
+            blob[offset + size : offset + index_bytes[p]] = 0
             part_positions = positions[v0:v1]
             first = len(gltf.accessors)
             gltf.bufferViews += [

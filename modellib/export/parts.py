@@ -186,16 +186,18 @@ def split_parts(
     _corners_by_vertex(corners, offsets, start, at, face, head, tail)
     piece, fan, is_root = grouping.empty(num), grouping.empty(num), np.zeros(num, dtype=bool)
     _crease_pieces(start, at, face, head, tail, area, cos_crease, face_part, piece, fan, is_root)
-    vid, roots, corner_vertex = tail, head, head  # reuse the (C,) buffers
-    vertex_counts = np.zeros(num_parts, dtype=np.int64)
-    n = _number_pieces(is_root, offsets, face_part, vid, roots, vertex_counts)
-    source_vertex = corners[roots[:n]]
-    positions = np.ascontiguousarray(vertices, dtype=np.float64)[source_vertex]
-    normals = grouping.empty((n, 3), np.float64)
-    _piece_normals(start, at, face, area, fan, piece, vid, normals, corner_vertex)
+    vid, corner_vertex = tail, head  # reuse the (C,) buffers
+    vertex_counts, tri_counts = np.zeros((2, num_parts), dtype=np.int64)
+    n = _number_pieces(is_root, offsets, face_part, vid, vertex_counts, tri_counts)
+    source_vertex = grouping.empty(n)
+    positions, normals = grouping.empty((n, 3), np.float64), grouping.empty((n, 3), np.float64)
+    vertices = np.ascontiguousarray(vertices, dtype=np.float64)
+    _piece_normals(
+        start, at, face, area, vertices, fan, piece, vid,
+        source_vertex, positions, normals, corner_vertex,
+    )  # fmt: skip
     del fan, vid, at, face, piece  # (C,): drop them before the triangles
-    tri_counts = np.bincount(face_part, weights=np.diff(offsets) - 2, minlength=num_parts)
-    triangle_offsets = grouping.sizes_to_offsets(tri_counts.astype(np.int64))
+    triangle_offsets = grouping.sizes_to_offsets(tri_counts)
     triangles = grouping.empty((int(triangle_offsets[-1]), 3))
     triangle_face = grouping.empty(int(triangle_offsets[-1]))
     _part_triangles(corner_vertex, offsets, face_part, triangle_offsets, triangles, triangle_face)
@@ -336,11 +338,12 @@ def _crease_pieces(
 
 
 @grouping.kernel(types.int64(types.boolean[::1], _INDEX, _INDEX, _OUT, _OUT, _OUT))
-def _number_pieces(is_root, offsets, face_part, vid, roots, counts):  # pragma: no cover
+def _number_pieces(is_root, offsets, face_part, vid, counts, tri_counts):  # pragma: no cover
     """Number the piece roots (``is_root`` (C,)) part by part, in corner order: ``vid``
-    (C,) at each root, ``roots[:N]`` the root of each output vertex and ``counts``
-    (P,) zeros in, vertices per part out; return N."""
+    (C,) at each root; ``counts`` and ``tri_counts`` (P,) zeros in, vertices and fan
+    triangles per part out; return N, the number of vertices."""
     for f in range(len(offsets) - 1):
+        tri_counts[face_part[f]] += offsets[f + 1] - offsets[f] - 2
         for c in range(offsets[f], offsets[f + 1]):
             counts[face_part[f]] += is_root[c]
     fill = np.zeros(len(counts), np.int64)
@@ -351,21 +354,22 @@ def _number_pieces(is_root, offsets, face_part, vid, roots, counts):  # pragma: 
             if is_root[c]:
                 vid[c] = fill[face_part[f]]
                 fill[face_part[f]] += 1
-    for c in range(len(is_root)):
-        if is_root[c]:
-            roots[vid[c]] = c
     return fill[-1] if len(fill) else 0
 
 
 @grouping.kernel(
-    types.void(_INDEX, _INDEX, _INDEX, _AREAS, _INDEX, _INDEX, _INDEX, _OUT_POINTS, _OUT)
-)
+    types.void(
+        _INDEX, _INDEX, _INDEX, _AREAS, _AREAS, _INDEX, _INDEX, _INDEX, _OUT, _OUT_POINTS,
+        _OUT_POINTS, _OUT,
+    )
+)  # fmt: skip
 def _piece_normals(
-    start, at, face, area, fan, piece, vid, normals, corner_vertex
+    start, at, face, area, vertices, fan, piece, vid, source, positions, normals, corner_vertex
 ):  # pragma: no cover - compiled
-    """Each output vertex's unit normal (N, 3), the sum of its fan's face area vectors
-    in corner order (``_FALLBACK_NORMAL`` for a zero sum), and each corner's output
-    vertex ``corner_vertex`` (C,), from `_crease_pieces`'s arrays."""
+    """Each output vertex's source vertex (N,), position and unit normal (N, 3), the
+    sum of its fan's face area vectors in corner order (``_FALLBACK_NORMAL`` for a
+    zero sum), and each corner's output vertex ``corner_vertex`` (C,), from
+    `_crease_pieces`'s arrays."""
     most = 0
     for v in range(len(start) - 1):
         most = max(most, start[v + 1] - start[v])
@@ -385,7 +389,9 @@ def _piece_normals(
                 norm = np.sqrt(
                     sums[r, 0] * sums[r, 0] + sums[r, 1] * sums[r, 1] + sums[r, 2] * sums[r, 2]
                 )
+                source[out] = v
                 for a in range(3):
+                    positions[out, a] = vertices[v, a]
                     normals[out, a] = sums[r, a] / norm if norm > 0 else _FALLBACK_NORMAL[a]
 
 
