@@ -279,6 +279,38 @@ def _smooth(area, f, g, cos_crease):  # pragma: no cover - compiled
     return dot >= cos_crease * len_f * len_g
 
 
+#: Largest vertex valence whose half-edges `_twins_at` matches pair by pair.
+_SCAN_VALENCE = 32
+
+
+@grouping.kernel(types.void(_INDEX, _INDEX, _OUT))
+def _twins_at(head, tail, partner):  # pragma: no cover - compiled
+    """For the k corners at one vertex v, with ``head`` and ``tail`` (k,) their next and
+    previous vertices: ``partner[:k]`` the corner whose face has the half-edge w -> v
+    opposite corner i's v -> w, where the edge {v, w} has exactly those two half-edges,
+    else -1. Pair by pair up to `_SCAN_VALENCE`, by sorting above it."""
+    k = len(head)
+    if k <= _SCAN_VALENCE:
+        for i in range(k):
+            same, opposite, partner[i] = 0, 0, -1
+            for m in range(k):
+                same += head[m] == head[i]
+                if tail[m] == head[i]:
+                    opposite += 1
+                    partner[i] = m
+            if same != 1 or opposite != 1:
+                partner[i] = -1
+        return
+    by_head, by_tail = np.sort(head), np.argsort(tail)
+    tails = tail[by_tail]
+    for i in range(k):
+        w = head[i]
+        same = np.searchsorted(by_head, w, side="right") - np.searchsorted(by_head, w)
+        first = np.searchsorted(tails, w)
+        opposite = np.searchsorted(tails, w, side="right") - first
+        partner[i] = by_tail[first] if same == 1 and opposite == 1 else -1
+
+
 @grouping.kernel(
     types.void(
         _INDEX, _INDEX, _INDEX, _INDEX, _INDEX, _AREAS, types.float64, _INDEX, _OUT, _OUT,
@@ -305,17 +337,12 @@ def _crease_pieces(
     succ, root = scratch[0], scratch[1]
     for v in range(len(start) - 1):
         lo, k = start[v], start[v + 1] - start[v]
-        for i in range(lo, lo + k):
-            same, opposite, j = 0, 0, -1
-            for m in range(lo, lo + k):
-                same += head[m] == head[i]
-                if tail[m] == head[i]:
-                    opposite += 1
-                    j = m
-            f, g = face[i], face[j] if j >= 0 else 0
-            link = same == 1 and opposite == 1 and _smooth(area, min(f, g), max(f, g), cos_crease)
-            succ[i - lo] = j - lo if link else i - lo
-            root[i - lo] = -1
+        _twins_at(head[lo : lo + k], tail[lo : lo + k], succ)
+        for i in range(k):
+            f, g = face[lo + i], face[lo + succ[i]] if succ[i] >= 0 else 0
+            if succ[i] < 0 or not _smooth(area, min(f, g), max(f, g), cos_crease):
+                succ[i] = i
+            root[i] = -1
         for i in range(k):  # walk to the path's end, or around the cycle for its minimum
             x, low = i, i
             while root[x] < 0 and succ[x] != x and succ[x] != i:
