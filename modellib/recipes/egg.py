@@ -60,7 +60,7 @@ class EggParams(RecipeParams):
         0.08, 0.03, 0.2, "Arm thickness at the shoulder", step=0.005
     )
     leg_length: float = fields.metres(0.7, 0.2, 1.2, "Leg length, egg to sole")
-    leg_thickness: float = fields.metres(0.09, 0.04, 0.3, "Thigh width at the egg", step=0.005)
+    leg_thickness: float = fields.metres(0.09, 0.04, 0.22, "Thigh width at the egg", step=0.005)
     foot_length: float = fields.metres(0.24, 0.11, 0.4, "Foot length, heel to toe tips")
     num_toes: int = fields.num_toes(5)
     toe_threshold: int = fields.toe_threshold()

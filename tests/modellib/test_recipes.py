@@ -182,7 +182,7 @@ def test_invalid_parameters_name_the_field(name):
         ("human", {"heads_tall": 6.0, "leg_ratio": 0.6, "neck_length": 0.7}, "leg_ratio"),
         ("human", {"foot_length": 0.7, "toe_length": 0.4, "torso_width": 2.5}, "foot_length"),
         ("egg_human", {"foot_length": 0.15, "toe_length": 0.1}, "foot_length"),
-        ("egg_human", {"leg_thickness": 0.3}, "leg_thickness"),
+        ("egg_human", {"egg_width": 0.3, "leg_thickness": 0.2}, "leg_thickness"),
         ("table", {"length": 0.6, "leg_inset": 0.3}, "leg_inset"),
         ("chair", {"seat_width": 0.35, "leg_thickness": 0.1, "leg_inset": 0.1}, "leg_inset"),
         ("luggage", {"length": 0.4, "wall_thickness": 0.1}, "wall_thickness"),
