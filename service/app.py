@@ -51,6 +51,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         warming = asyncio.ensure_future(asyncio.to_thread(service.builder.pool.warm))
+        # the schema and FastAPI's per-route state (built lazily, ~0.1 s) now, not on
+        # the event loop of the first request, where it stalls every other answer
+        app.openapi()
         yield
         warming.cancel()
         await jobs.close()

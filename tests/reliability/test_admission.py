@@ -4,7 +4,8 @@ Real service processes, one build worker, builds of about a second (Luggage legs
 queued plus running builds past the limit, or past a client's share (clients are
 told apart by address: 127.0.0.1 and 127.0.0.2), answer 429 with Retry-After
 within 100 ms; a flood of distinct builds whose clients hang up leaves the queue
-(never built), so a cheap build right after is served within 2 s.
+(never built), so a cheap build right after is served within 2 s of the build
+that was running when they came.
 """
 
 import time
@@ -79,8 +80,12 @@ def test_builds_whose_clients_left_are_dropped_before_they_start(server):
     def flood(i: int):  # the smallest Luggage, each distinct
         return post(service.base, {**slow(i), "num_legs": 2}, timeout=0.5)
 
+    def block():  # the build running while the flood queues: when it ended
+        reply = post(service.base, {"num_legs": 24, "leg_length": 0.3})[1]
+        return time.perf_counter(), reply
+
     with ThreadPoolExecutor(31) as pool:
-        blocker = pool.submit(post, service.base, {"num_legs": 24, "leg_length": 0.3})
+        blocker = pool.submit(block)
         time.sleep(0.2)  # it runs: the flood waits in line behind it
         gone = list(pool.map(flood, range(30)))
         assert sum(reply is None for _, reply in gone) >= 25  # their clients gave up
@@ -89,12 +94,15 @@ def test_builds_whose_clients_left_are_dropped_before_they_start(server):
             10,
             "the abandoned builds leave the queue",
         )
-        start = time.perf_counter()
+        asked = time.perf_counter()
         cheap = httpx.post(f"{service.base}/api/recipes/table/model", json={}, timeout=10)
-        seconds = time.perf_counter() - start
-        assert blocker.result()[1].status_code == 200
+        served = time.perf_counter()
+        blocker_ended, blocker_reply = blocker.result()
+        assert blocker_reply.status_code == 200
+    # the cheap build waits for the blocker (its one worker), never for the flood
+    seconds = served - max(asked, blocker_ended)
     assert (cheap.status_code == 200 and seconds < 2.0) or (
-        cheap.status_code == 429 and seconds < 0.1
+        cheap.status_code == 429 and served - asked < 0.1
     ), (cheap.status_code, seconds)
     built = metric(service.metrics(), "procmod_builds_total")
     assert built <= 8  # the blocker, the few flood builds that started, the cheap one
