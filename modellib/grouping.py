@@ -13,6 +13,8 @@ this module is imported, and cache their machine code on disk.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit, types
 
@@ -28,6 +30,9 @@ OUT_INDEX = types.int64[::1]
 """numba type of an (n,) int64 array a kernel returns."""
 
 
+HUGE_PAGE_BYTES = 4 << 20  # numpy's threshold for madvise(MADV_HUGEPAGE)
+
+
 def kernel(signature):
     """``numba.njit`` for one eager ``signature``, cached on disk, never fast-math.
 
@@ -41,14 +46,19 @@ def kernel(signature):
 def empty(shape: int | tuple[int, ...], dtype: type = np.int64) -> np.ndarray:
     """An uninitialised C-contiguous array for a kernel's large output, on 4 KiB pages.
 
-    numpy advises the kernel to back arrays of 4 MiB and more with transparent huge
-    pages; on the shared 2-core VM faulting those in cost up to 1.3 s of system time
-    per √2 step at 1M faces (five times the step's own work), where 4 KiB pages (as
-    numba's allocator, and the peers' C++ ``new``, get) cost a steady 0.2 ms per MB.
+    numpy advises the kernel to back arrays of `HUGE_PAGE_BYTES` and more with
+    transparent huge pages; on the shared 2-core VM faulting those in cost up to 1.3 s
+    of system time per √2 step at 1M faces (five times the step's own work), where
+    4 KiB pages (as numba's allocator, and the peers' C++ ``new``, get) cost a steady
+    0.2 ms per MB. Smaller arrays come from numpy itself (a recipe allocates over a
+    thousand, where numba's call would cost 14 µs each).
     """
     shape = (shape,) if isinstance(shape, (int, np.integer)) else tuple(shape)
     dtype = np.dtype(dtype)
-    return _bytes(int(np.prod(shape, dtype=np.int64)) * dtype.itemsize).view(dtype).reshape(shape)
+    size = math.prod(shape) * dtype.itemsize
+    if size < HUGE_PAGE_BYTES:
+        return np.empty(shape, dtype)
+    return _bytes(size).view(dtype).reshape(shape)
 
 
 @kernel(types.uint8[::1](types.int64))
