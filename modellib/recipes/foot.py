@@ -294,6 +294,17 @@ def foot_curves(model: Model, foot: Selection) -> None:
     _scale(model, foot, 1, 2, z, lift, side=-1.0, centre=frame.sole + ARCH_CENTRE * frame.height)
 
 
+def _copies(model: Model, of: np.ndarray, ids: np.ndarray, axes: Sequence[int]) -> np.ndarray:
+    """(V,) the vertices ``ids`` that share their ``axes`` coordinates with one of the
+    vertices ``of``: their copies by extrusions along the other axis."""
+    v = model.vertices[:, axes]
+    _, key = np.unique(np.concatenate([v[of], v[ids]]), axis=0, return_inverse=True)
+    key = key.ravel()
+    mask = np.zeros(model.num_vertices, dtype=bool)
+    mask[ids[np.isin(key[len(of) :], key[: len(of)])]] = True
+    return mask
+
+
 def _level(model: Model, foot: Selection, end: Selection, ring: np.ndarray) -> None:
     """Flatten the sole and level the ball ring of a foot as `grow_foot` left it.
 
@@ -308,10 +319,7 @@ def _level(model: Model, foot: Selection, end: Selection, ring: np.ndarray) -> N
     if not len(joint):
         return
     ids = foot.vertex_indices()
-    _, key = np.unique(np.concatenate([v[joint, :2], v[ids, :2]]), axis=0, return_inverse=True)
-    key = key.ravel()
-    top = np.zeros(model.num_vertices, dtype=bool)
-    top[ids[np.isin(key[len(joint) :], key[: len(joint)])]] = True
+    top = _copies(model, joint, ids, [0, 1])
     bottom = np.zeros(model.num_vertices, dtype=bool)
     bottom[ids] = ~top[ids]
     sole, height = v[ids, 1].min(), v[joint, 1].min() - v[ids, 1].min()
@@ -411,6 +419,7 @@ def toe_row(
     scale = cells[middle] / width  # the ball's end becomes the second toe
     wings = {medial: cells[:middle][::-1] / scale, -medial: cells[middle + 1 :] / scale}
     sides = {sign: _side_faces(model, foot, end, ring, sign) for sign in wings}
+    edges = [np.intersect1d(side.vertex_indices(), end.vertex_indices()) for side in sides.values()]
     made = {sign: _widen(model, sides[sign], sign, widths) for sign, widths in wings.items()}
     steps = {medial: -1, -medial: 1}
     cells_at = {middle: end} | {
@@ -432,11 +441,15 @@ def toe_row(
         factors[-2] /= 1 + 2 * WING_BACK * scale * widths.sum() / width  # the cells' backs
         factors[-1] = scale
         _scale(model, foot, 0, 2, z, factors, side=sign, centre=centre)
-    facing = model.face_normals()[:, 2] >= TOE_FACING  # a side step's front face
+    # a step's front faces: copies along x of the ball's end's edges (its top face,
+    # falling with the instep over a short ball ring, may face forwards too)
+    row = _union(foot, list(cells_at.values()))
+    copies = _copies(model, np.concatenate(edges), row.vertex_indices(), [1, 2])
+    front = np.logical_and.reduceat(copies[model.corners], model.offsets[:-1])
+    front &= row.face_mask() & ~end.face_mask()
     toes = [cells_at[2 * i] for i in range(num_toes)]
-    toes = [toe if toe is end else foot.where(toe.face_mask() & facing) for toe in toes]
-    row = _union(foot, [end] + [step for i, step in cells_at.items() if i != middle])
-    _flatten_row(model, row.where(facing))
+    toes = [toe if toe is end else foot.where(toe.face_mask() & front) for toe in toes]
+    _flatten_row(model, row.where(front | end.face_mask()))
     row.release()
     return toes
 
