@@ -224,6 +224,16 @@ def test_drawn_humans_have_solid_feet(num_toes, threshold, cells, smooth, foot, 
     test_feet_meet_nothing_and_share_no_position("human", values)
 
 
+@pytest.mark.parametrize(("num_toes", "smooth"), [(6, 1), (7, 1), (8, 1), (9, 0), (10, 0)])
+def test_a_narrow_hoof_grows_many_toes_from_its_steps_front_faces(num_toes, smooth):
+    """A narrow quadruped's hoof has a short ball ring, over which the instep falls so
+    steeply that the top faces of the toe row's side steps face forwards too; every toe
+    still grows from its step's front face alone, clear of the foot."""
+    values = dict(body_width=0.24, num_toes=num_toes, smooth_levels=smooth)
+    test_feet_meet_nothing_and_share_no_position("quadruped", values)
+    test_every_toe_is_a_disk_of_threshold_faces_apart_from_the_others("quadruped", values)
+
+
 @pytest.mark.xfail(
     reason="known: at odd egg levels the legs grow from a staircase of diagonal cells and "
     "their rings are pleated (thick legs' shins fold before any foot grows), so some "
