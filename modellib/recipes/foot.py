@@ -43,7 +43,7 @@ FLAT = 1e-6  # a sole flattened onto the ground keeps this share of its relief
 ARCH_CENTRE = 0.3  # the sole is lifted about this height (of the ankle's) above the ground
 FORWARD = np.array([0.0, 0.0, 1.0])
 CONES = (0.7, 0.4, 0.1)  # faces within 45° of a direction, or wider cones on tilted rings
-TOE_FACING = 0.7  # toe cells face +z within 45°
+TOE_FACING = 0.7  # +z within 45°: the middle cone of the ball's end
 END_CONES = (0.9, TOE_FACING, 0.4)  # the ball's end faces +z within 25°, wider when tilted
 DOME = np.linspace(0.0, 1.0, 9)  # heights across a toe where its tip's length is set
 
