@@ -181,7 +181,8 @@ def graft(model: Model, grafts: Sequence[tuple[Selection, Model, np.ndarray]]) -
     region)``, grown since from the patch's region. The growth must keep the
     patch's first ``len(used)`` vertices (the tools append new vertices; ValueError
     if what grew meets the context elsewhere): they are welded to the model's, and
-    take the patch's positions. The patch's `CONTEXT` faces are dropped. A patch's
+    take the patch's positions (those of its grown faces: a context vertex keeps the
+    model's, or another patch's). The patch's `CONTEXT` faces are dropped. A patch's
     top-level named selections hang under the region's nearest named selection, and
     every named selection holding the whole region holds the part too (as faces
     grown there inherit the region's labels). Unused vertices are dropped.
@@ -200,7 +201,12 @@ def graft(model: Model, grafts: Sequence[tuple[Selection, Model, np.ndarray]]) -
         if context.size and context.max() >= len(used):
             raise ValueError("graft: the grown part meets its context at new vertices")
         index = np.concatenate([used, total + np.arange(patch.num_vertices - len(used))])
-        vertices[0][used] = patch.vertices[: len(used)]
+        # only the vertices of what grew: a context vertex may be another patch's, moved
+        # there (a footprint's inside, carried to a limb's tip, is in a neighbour's context)
+        grown = patch.corners[np.repeat(keep, patch.face_sizes)]
+        own = np.zeros(len(used), dtype=bool)
+        own[grown[grown < len(used)]] = True
+        vertices[0][used[own]] = patch.vertices[: len(used)][own]
         vertices.append(patch.vertices[len(used) :])
         part_index, part_offsets = grouping.select_segments(patch.offsets, keep)
         corners.append(index[patch.corners[part_index]])

@@ -37,8 +37,13 @@ MIN_FOOT = 0.02  # metres the foot must reach in front of the ankle before its t
 # a thigh is at most this fraction of the egg's width: the legs' footprints sit 0.46 of it
 # apart, and thighs wider than 0.55 of it met (drawn at egg widths 0.2 and 0.45)
 LEGS_SPAN = 0.5
+# an arm is at most this fraction of the egg's height: its deltoid, 1.3 times as thick,
+# spans the egg's side, and on a tapered egg the side below it bulges out into the arm
+# (drawn at egg height 0.25: 0.13 m arms met a taper of 0.5, 0.17 m a taper of 0.43)
+ARMS_SPAN = 0.5
 ARM_FACING = 0.7  # an arm's footprint faces sideways within 45°
 ARM_GROWTH = 1.2  # and widens 1.2 times per try until it holds ``min_faces``
+ARM_SLAB = 0.1  # half the footprint's first y slab, of the band; its z slab as many metres
 
 
 class EggParams(RecipeParams):
@@ -81,6 +86,17 @@ class EggParams(RecipeParams):
                 "leg_thickness",
                 f"{self.leg_thickness} m thighs meet between the legs of an egg "
                 f"{self.egg_width} m wide; at most {most:.3g} m (half its width)",
+            )
+        return self
+
+    @model_validator(mode="after")
+    def _arms_fit(self) -> EggParams:
+        most = ARMS_SPAN * self.egg_height
+        if self.arm_thickness > most:
+            raise ParameterError(
+                "arm_thickness",
+                f"{self.arm_thickness} m arms run into an egg {self.egg_height} m high "
+                f"below their shoulders; at most {most:.3g} m (half its height)",
             )
         return self
 
@@ -159,7 +175,8 @@ def create_egg(p: EggParams, bottom: float) -> Model:
 def egg_and_footprints(p: EggParams) -> tuple[Model, dict, dict, float]:
     """The egg and the limb footprints on it: ``(model, arms, legs, step)``.
 
-    Arms grow from sideways faces at 40–60 % of the egg's middle band in y and z,
+    Arms grow from sideways faces at 40–60 % of the egg's middle band in y and as many
+    metres about its middle in z,
     legs from downward faces on either side of the bottom, each footprint widened
     until it holds ``min_faces`` faces; ``step`` is the ring length, about one egg face.
     """
@@ -168,9 +185,12 @@ def egg_and_footprints(p: EggParams) -> tuple[Model, dict, dict, float]:
     n = p.min_faces
     band = egg.select(y=(0.4, 0.75))
     # a compact patch facing sideways (not a slab at the widest x, which a taper moves
-    # below the band), widened in small steps: a footprint much wider than the arm
-    # folds its first ring as the arm narrows to its thickness
-    arms = {side: select_at_least(band, n, y=(0.4, 0.6), z=(0.4, 0.6),
+    # below the band), square in metres and widened in small steps: a footprint much
+    # wider than the arm (a strip along a deep egg) pleats its rings as the arm narrows
+    lo, hi = band.bounding_box()
+    half = ARM_SLAB * (hi[1] - lo[1]) / p.egg_depth
+    arms = {side: select_at_least(band, n, y=(0.5 - ARM_SLAB, 0.5 + ARM_SLAB),
+                                  z=(0.5 - half, 0.5 + half),
                                   facing=((out, 0.0, 0.0), ARM_FACING), growth=ARM_GROWTH)
             for side, out in (("left", 1.0), ("right", -1.0))}  # fmt: skip
     base = egg.select(y=(0.0, 0.2))

@@ -237,7 +237,9 @@ def ring_lengths(
         longest = length / minima[i]
         reach = longest if step is None else min(step, longest)
         rings = np.maximum(1, np.ceil(gaps / reach - SPLIT_SLACK)).astype(int)
-        rings[gaps <= ROOT_BAND + 1e-9] = 1  # a band is one ring at every level of detail
+        # a band (the root's, the ankle's: `root_band` of its segment) is one ring at every
+        # level of detail; other short gaps keep their rings (a small hand's palm its three)
+        rings[np.isclose(gaps, root_band(length), rtol=1e-9, atol=0.0)] = 1
         out.append(np.repeat(gaps / rings, rings))
     return out
 
@@ -336,7 +338,7 @@ def grow_arm(
     rounded: bool = True,
 ) -> Selection:
     """Upper arm, forearm and hand extruded along ``out`` · x, each a child of the last,
-    with rings at the outline's stations; the upper arm and forearm are rounded (unless
+    with rings at the outline's stations; all three are rounded (unless
     not ``rounded``: `round_arms` rounds both arms of a figure at once)."""
     names = tuple(prefix + part for part in ("arm", "forearm", "hand"))
     limb = grow_limb(model, footprint, (out, 0.0, 0.0), names, arm.ring_lengths(step))
@@ -346,12 +348,11 @@ def grow_arm(
 
 
 def round_arms(model: Model, limbs: Mapping[str, tuple[Selection, float]], arm: ArmSpec) -> None:
-    """Round the upper arm and forearm of each arm (``prefix -> (limb, out)``); mirror
-    images share their sections' box, so one set of shaping calls rounds both."""
-    pieces = [
-        (limb - model.selection(prefix + "hand"), limb, (out, 0.0, 0.0))
-        for prefix, (limb, out) in limbs.items()
-    ]
+    """Round each arm (``prefix -> (limb, out)``), its hand too (`arm_curves` flattens
+    it): a hand left with the footprint's section (a staircase, on an egg) twisted its
+    quads from the round wrist. Mirror images share their sections' box, so one set of
+    shaping calls rounds both."""
+    pieces = [(limb, limb, (out, 0.0, 0.0)) for limb, out in limbs.values()]
     round_mirrored(model, pieces, blend=root_band(arm.upper))
 
 

@@ -245,6 +245,36 @@ def test_the_hands_are_a_valid_part_of_one_solid(recipe, values):
     assert not np.isin(groups.vertices, hand_vertices).any(), "coincident vertices in a hand"
 
 
+#: drawn parameter sets whose arms intersected (issue 13), the other fields at defaults
+ARM_DRAWS = [
+    # the hand's fingers back at the shoulder: the legs' patch wrote the arms' footprint
+    # inside back where it was (`blocks.graft`)
+    ("human", {"height": 2.2, "heads_tall": 6.13, "upper_arm": 0.96, "forearm": 0.91,
+               "hand": 0.99, "arm_thickness": 0.58, "torso_cells": 18, "smooth_levels": 0}),
+    # a footprint strip along a deep egg, pleated as the arm narrowed
+    ("egg_human", {"egg_width": 0.5, "egg_height": 0.453, "egg_depth": 0.753, "taper": 0.089,
+                   "min_faces": 9, "arm_length": 0.205, "arm_thickness": 0.0746}),
+    # a palm of two rings, its thumb beside the index finger
+    ("egg_human", {"egg_width": 0.774, "egg_height": 0.421, "egg_depth": 0.307,
+                   "taper": 0.023, "levels": 9, "min_faces": 3, "arm_length": 0.353,
+                   "arm_thickness": 0.121}),
+    # the palm's rings kept a staircase section, twisted from the round wrist
+    ("egg_human", {"egg_width": 0.972, "egg_height": 0.521, "egg_depth": 0.436,
+                   "taper": 0.423, "levels": 11, "min_faces": 2, "arm_length": 0.787,
+                   "arm_thickness": 0.0619, "smooth_levels": 0}),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("recipe, values", ARM_DRAWS)
+def test_drawn_arms_do_not_intersect(recipe, values):
+    model = recipes.build(recipe, **values)
+    mask = np.zeros(model.num_faces, dtype=bool)
+    for name, sel in model.selections.items():
+        if any(part in name for part in ("arm", *HAND_PARTS)):
+            mask |= sel.face_mask()
+    assert not mask[model.self_intersections()].any(), "an arm's faces intersect"
+
+
 def test_the_default_hands_stay_lean(default):
     for side in SIDES:
         assert default.selection(f"{side}_hand").num_faces < 1000

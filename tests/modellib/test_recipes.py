@@ -49,7 +49,7 @@ def slider_ends(name: str) -> list[dict]:
 
 #: issue 13's open cases: the slider ends that still intersect, by recipe (an end listed
 #: here that stops intersecting fails the test, so the list only shrinks)
-INTERSECTING_ENDS = {"egg_human": [{"levels": 11}]}
+INTERSECTING_ENDS: dict[str, list[dict]] = {}
 #: recipes some drawn parameter sets of which still intersect (issue 13)
 INTERSECTING_DRAWS = {"egg_human", "human", "quadruped"}
 
@@ -183,6 +183,7 @@ def test_invalid_parameters_name_the_field(name):
         ("human", {"foot_length": 0.7, "toe_length": 0.4, "torso_width": 2.5}, "foot_length"),
         ("egg_human", {"foot_length": 0.15, "toe_length": 0.1}, "foot_length"),
         ("egg_human", {"egg_width": 0.3, "leg_thickness": 0.2}, "leg_thickness"),
+        ("egg_human", {"egg_height": 0.25, "arm_thickness": 0.15}, "arm_thickness"),
         ("table", {"length": 0.6, "leg_inset": 0.3}, "leg_inset"),
         ("chair", {"seat_width": 0.35, "leg_thickness": 0.1, "leg_inset": 0.1}, "leg_inset"),
         ("luggage", {"length": 0.4, "wall_thickness": 0.1}, "wall_thickness"),
