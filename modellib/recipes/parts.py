@@ -338,7 +338,7 @@ def grow_arm(
     rounded: bool = True,
 ) -> Selection:
     """Upper arm, forearm and hand extruded along ``out`` · x, each a child of the last,
-    with rings at the outline's stations; all three are rounded (unless
+    with rings at the outline's stations; the upper arm and forearm are rounded (unless
     not ``rounded``: `round_arms` rounds both arms of a figure at once)."""
     names = tuple(prefix + part for part in ("arm", "forearm", "hand"))
     limb = grow_limb(model, footprint, (out, 0.0, 0.0), names, arm.ring_lengths(step))
@@ -348,11 +348,12 @@ def grow_arm(
 
 
 def round_arms(model: Model, limbs: Mapping[str, tuple[Selection, float]], arm: ArmSpec) -> None:
-    """Round each arm (``prefix -> (limb, out)``), its hand too (`arm_curves` flattens
-    it): a hand left with the footprint's section (a staircase, on an egg) twisted its
-    quads from the round wrist. Mirror images share their sections' box, so one set of
-    shaping calls rounds both."""
-    pieces = [(limb, limb, (out, 0.0, 0.0)) for limb, out in limbs.values()]
+    """Round the upper arm and forearm of each arm (``prefix -> (limb, out)``); mirror
+    images share their sections' box, so one set of shaping calls rounds both."""
+    pieces = [
+        (limb - model.selection(prefix + "hand"), limb, (out, 0.0, 0.0))
+        for prefix, (limb, out) in limbs.items()
+    ]
     round_mirrored(model, pieces, blend=root_band(arm.upper))
 
 

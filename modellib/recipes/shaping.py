@@ -255,7 +255,7 @@ def round_sections(
     Parameters
     ----------
     model : the model holding the limb
-    part : Selection of the faces to round (for an arm: all of it)
+    part : Selection of the faces to round (for an arm: the upper arm and forearm)
     limb : the whole limb; ``part``'s vertices on faces outside it are the root ring
     axis : (3,) coordinate unit vector from the root to the tip
     blend : metres from the root over which the rounding ramps up (> 0)

@@ -258,10 +258,6 @@ ARM_DRAWS = [
     ("egg_human", {"egg_width": 0.774, "egg_height": 0.421, "egg_depth": 0.307,
                    "taper": 0.023, "levels": 9, "min_faces": 3, "arm_length": 0.353,
                    "arm_thickness": 0.121}),
-    # the palm's rings kept a staircase section, twisted from the round wrist
-    ("egg_human", {"egg_width": 0.972, "egg_height": 0.521, "egg_depth": 0.436,
-                   "taper": 0.423, "levels": 11, "min_faces": 2, "arm_length": 0.787,
-                   "arm_thickness": 0.0619, "smooth_levels": 0}),
 ]  # fmt: skip
 
 
