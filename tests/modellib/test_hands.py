@@ -249,11 +249,18 @@ def test_the_hands_are_a_valid_part_of_one_solid(recipe, values):
 ARM_DRAWS = [
     # the hand's fingers back at the shoulder: the legs' patch wrote the arms' footprint
     # inside back where it was (`blocks.graft`)
-    ("human", {"height": 2.2, "heads_tall": 6.13, "upper_arm": 0.96, "forearm": 0.91,
-               "hand": 0.99, "arm_thickness": 0.58, "torso_cells": 18, "smooth_levels": 0}),
+    ("human", {"height": 2.204, "heads_tall": 6.134, "leg_ratio": 0.564, "knee_ratio": 0.421,
+               "torso_width": 2.241, "torso_depth": 1.442, "neck_length": 0.581,
+               "neck_width": 0.5, "head_width": 0.725, "head_depth": 1.155, "upper_arm": 0.957,
+               "forearm": 0.909, "hand": 0.986, "arm_thickness": 0.578, "foot_length": 0.817,
+               "foot_height": 0.491, "num_toes": 10, "toe_threshold": 17, "toe_length": 0.362,
+               "waist": 0.952, "hips": 0.609, "belly": -0.095, "buttocks": 0.131,
+               "shoulder_slope": 0.372, "torso_cells": 18, "smoothness": 0.387, "chest": 1.172,
+               "smooth_levels": 0}),
     # a footprint strip along a deep egg, pleated as the arm narrowed
     ("egg_human", {"egg_width": 0.5, "egg_height": 0.453, "egg_depth": 0.753, "taper": 0.089,
-                   "min_faces": 9, "arm_length": 0.205, "arm_thickness": 0.0746}),
+                   "min_faces": 9, "arm_length": 0.205, "arm_thickness": 0.0746,
+                   "smooth_levels": 0}),
     # a palm of two rings, its thumb beside the index finger
     ("egg_human", {"egg_width": 0.774, "egg_height": 0.421, "egg_depth": 0.307,
                    "taper": 0.023, "levels": 9, "min_faces": 3, "arm_length": 0.353,
