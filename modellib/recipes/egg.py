@@ -39,7 +39,7 @@ MIN_FOOT = 0.02  # metres the foot must reach in front of the ankle before its t
 LEGS_SPAN = 0.5
 # an arm is at most this fraction of the egg's height: its deltoid, 1.3 times as thick,
 # spans the egg's side, and on a tapered egg the side below it bulges out into the arm
-# (drawn at egg height 0.25: 0.13 m arms met a taper of 0.5, 0.17 m a taper of 0.43)
+# (drawn: 0.17 m arms on an egg 0.25 m high, tapered by 0.43)
 ARMS_SPAN = 0.5
 ARM_FACING = 0.7  # an arm's footprint faces sideways within 45°
 ARM_GROWTH = 1.2  # and widens 1.2 times per try until it holds ``min_faces``

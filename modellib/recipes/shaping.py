@@ -102,10 +102,9 @@ def profile(
     t : (n,) stations, fractions of the selection's extent along ``axis`` from the root
     outline : cross-axis index -> ``(plus (n,), minus (n,))`` distances in metres of the
         outline from the centre line on the + and - side of that axis
-    keep_root : replace the first station's distances by the selection's extent,
+    keep_root : replace the first station's distances by the selection's extent, and
         leave the root ring (the vertices the selection shares with the rest of the
-        model: the parent part, and the other leg at the crotch) where it is, and
-        count the stations from its far side along ``axis`` (`root_ring`)
+        model: the parent part, and the other leg at the crotch) where it is
     mirrored : the selection holds the limb along +``axis`` and its mirror image along
         -``axis`` (the two arms), shaped together by curves through both
     """
@@ -113,13 +112,11 @@ def profile(
     a = int(np.argmax(np.abs(a_vec)))
     lo, hi = selection.bounding_box()
     centre = (lo + hi) / 2
-    v = model.vertices[root_ring(model, selection) if keep_root else selection.vertex_indices(), a]
+    root, length = (lo[a], hi[a] - lo[a]) if a_vec[a] > 0 else (hi[a], lo[a] - hi[a])
     if mirrored:  # the limb along +axis from its root, and its mirror image
-        v = v[v > 0]
-    # from the root ring's far side with ``keep_root``: a leaning root's flattened first
-    # ring (`flatten`) is where the limb's lengths start
-    root = v.max() if keep_root == (a_vec[a] > 0) else v.min()
-    length = (hi[a] if a_vec[a] > 0 else lo[a]) - root
+        v = model.vertices[selection.vertex_indices(), a]
+        root = v[v > 0].min()
+        length = hi[a] - root
     along = root + np.asarray(t, dtype=np.float64) * length
     moved = off_root(model, selection) if keep_root else selection
     for b, sides in outline.items():
@@ -139,23 +136,14 @@ def profile(
         moved.release()
 
 
-def _shared(model: Model, part: Selection) -> np.ndarray:
-    """(V,) bool: the vertices of faces outside ``part``."""
-    shared = np.zeros(model.num_vertices, dtype=bool)
-    shared[model.corners[np.repeat(~part.face_mask(), model.face_sizes)]] = True
-    return shared
-
-
 def off_root(model: Model, part: Selection) -> Selection:
     """``part``'s faces that share no vertex with a face outside it."""
-    touching = np.logical_or.reduceat(_shared(model, part)[model.corners], model.offsets[:-1])
-    return part.where(part.face_mask() & ~touching)
-
-
-def root_ring(model: Model, part: Selection) -> np.ndarray:
-    """(k,) int64 ``part``'s vertices on faces outside it (a limb's root ring)."""
-    ids = part.vertex_indices()
-    return ids[_shared(model, part)[ids]]
+    sizes = model.face_sizes
+    inside = part.face_mask()
+    shared = np.zeros(model.num_vertices, dtype=bool)
+    shared[model.corners[np.repeat(~inside, sizes)]] = True
+    touching = np.logical_or.reduceat(shared[model.corners], model.offsets[:-1])
+    return part.where(inside & ~touching)
 
 
 # ---- round cross-sections (wave 2 §3) ----------------------------------------------------
