@@ -237,7 +237,9 @@ def ring_lengths(
         longest = length / minima[i]
         reach = longest if step is None else min(step, longest)
         rings = np.maximum(1, np.ceil(gaps / reach - SPLIT_SLACK)).astype(int)
-        rings[gaps <= ROOT_BAND + 1e-9] = 1  # a band is one ring at every level of detail
+        # a band (the root's, the ankle's: `root_band` of its segment) is one ring at every
+        # level of detail; other short gaps keep their rings (a small hand's palm its three)
+        rings[np.isclose(gaps, root_band(length), rtol=1e-9, atol=0.0)] = 1
         out.append(np.repeat(gaps / rings, rings))
     return out
 
