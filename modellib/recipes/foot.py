@@ -31,13 +31,16 @@ from .outlines import FOOT, TOES
 from .shaping import AXIS, shape_side
 
 FOOT_RINGS = 2  # fewest rings from the ankle's front to the toe row: the midfoot and the ball
+# (the ball's front ring, when `grow_foot` makes one, `toe_faces_bound` counts with the row)
 TOE_RINGS = 2  # rings of every toe: a short one at the root, then the toe
 TOE_ROOT = 0.2  # the root ring's share of the toe length, ...
 ROOT_GAP = 1.0  # ... and at most this many gaps between toes (a longer root ring rounds,
 # once smoothed, into the next toe)
 TIP_FACES = 4  # faces a toe's tip needs to be rounded: four around a vertex of its own
 HEEL = 0.45  # the heel reaches behind the ankle ring by this share of the foot in front of it
-BALL = 0.6  # the ball ring's share of the foot from the ankle's front to the toe row
+BALL = 0.6  # the ball ring's share of the foot from the ankle's front to the toe row, ...
+BALL_FRONT = 0.05  # ... and its front ring's share of it, made for two toes or more on an
+FRONT_FACES = 5  # ankle front of this many faces or more (narrow edge columns; `grow_foot`)
 WING_BACK = 0.3  # a side cell's width at the back of the ball, against its toe-row width
 FLAT = 1e-6  # a sole flattened onto the ground keeps this share of its relief
 ARCH_CENTRE = 0.3  # the sole is lifted about this height (of the ankle's) above the ground
@@ -52,15 +55,17 @@ def toe_faces_bound(num_toes: int, threshold: int, end_faces: int) -> int:
     """Upper estimate of the faces `grow_foot`'s heel and `foot_model` add to one foot,
     for ``num_toes`` toes of ``threshold`` faces on a ball end of ``end_faces`` faces.
 
-    The heel is one ring of the ankle's back; the toe row adds 4 faces per side cell
-    (at most 2 n - 1 of them, none for a single toe); a toe grown from one cell ends
-    with fewer than 2 t faces at its tip (refinement doubles them), the one grown
-    from the ball's k faces with at most max(2 t, 6 k + 2) (two levels first), and
-    every toe adds `TOE_RINGS` rings of its outline (4 edges, or 2 k + 2).
+    The heel is one ring of the ankle's back; the toe row adds, with two toes or more,
+    4 faces per side cell (at most 2 n - 1 of them), or with the ball's front ring
+    (`grow_foot`) one ring of the end (2 k + 2 faces) and 6 per side cell; a toe grown
+    from one cell ends with fewer than 2 t faces at its tip (refinement doubles them),
+    the one grown from the ball's k faces with at most max(2 t, 6 k + 2) (two levels
+    first), and every toe adds `TOE_RINGS` rings of its outline (4 edges, or 2 k + 2).
     """
     n, k, t = num_toes, end_faces, max(threshold, TIP_FACES)
     heel = 4 * k + 4
-    row = 4 * (2 * n - 1) if n > 1 else 0
+    front = k >= FRONT_FACES
+    row = front * (2 * k + 2) + (4 + 2 * front) * (2 * n - 1) if n > 1 else 0
     end = max(2 * t, 6 * k + 2) + TOE_RINGS * (2 * k + 2)
     toes = (n - 1) * (2 * t + TOE_RINGS * 4) + end
     return heel + row + toes + 16
@@ -115,8 +120,9 @@ def _joint(model: Model, part: Selection) -> np.ndarray:
 
 
 def _ball_ring(model: Model, foot: Selection) -> tuple[Selection, np.ndarray]:
-    """The ball's end and the mask (F,) of the faces around it (the ball ring's sides:
-    the faces sharing an edge with it).
+    """The ball's end and the mask (F,) of the ball ring's sides around it: the faces
+    sharing an edge with it, and the ring behind them when they are `grow_foot`'s
+    short front ring (less than half as deep).
 
     The end is the edge-connected piece of the foot's faces facing forwards (in the
     narrowest of `END_CONES` that holds any) that reaches the foot's front: a short
@@ -135,10 +141,15 @@ def _ball_ring(model: Model, foot: Selection) -> tuple[Selection, np.ndarray]:
     tip = topo.face_of_corner[(model.corners == front) & facing[topo.face_of_corner]]
     inside = facing & np.isin(piece, piece[tip])
     end = foot.where(inside)
-    twin = topo.twin[np.flatnonzero(inside[topo.face_of_corner])]
-    ring = np.zeros(model.num_faces, dtype=bool)
-    ring[topo.face_of_corner[twin[twin >= 0]]] = True
-    return end, ring & ~inside & foot.face_mask()
+    rings = [inside]
+    for _ in range(2):  # the faces around the end, then those around them
+        twin = topo.twin[np.flatnonzero(rings[-1][topo.face_of_corner])]
+        ring = np.zeros(model.num_faces, dtype=bool)
+        ring[topo.face_of_corner[twin[twin >= 0]]] = True
+        rings.append(ring & ~np.logical_or.reduce(rings) & foot.face_mask())
+    z = [model.vertices[vertex_mask(model, ring), 2] for ring in rings]
+    depth = [np.ptp(zs) if len(zs) else 0.0 for zs in z]
+    return end, rings[1] | rings[2] if depth[1] < 0.5 * depth[2] else rings[1]
 
 
 def vertex_mask(model: Model, faces: np.ndarray) -> np.ndarray:
@@ -211,6 +222,7 @@ def grow_foot(
     foot_length: float,
     toe_length: float,
     *,
+    num_toes: int,
     step: float | None,
     leg: str,
 ) -> None:
@@ -218,7 +230,12 @@ def grow_foot(
     ``toe_length``: its back faces extrude backwards into the heel, `HEEL` of the foot
     in front of the ankle's top ring, and its front faces forwards into the midfoot, in
     one ring per ``step``, and the ball ring (`BALL` of the way), whose end is the toe
-    row.
+    row. For ``num_toes`` > 1 toes on an ankle front of `FRONT_FACES` or more, the
+    ball ring is two rings, the front one `BALL_FRONT` of it: the toe row's side cells
+    narrow the ball's end, the second toe, towards the toe row, and a √2 smoothing
+    step moves each vertex there sideways by a share of its back edges' sideways run;
+    over a single long ring that carried the root corners of the toe past its edge
+    columns (narrow on an end of many faces), folding the sole.
 
     Raises `ParameterError` when the ankle is already too deep for that, or has no
     faces facing forwards or backwards (``leg`` names the leg in the message).
@@ -240,7 +257,11 @@ def grow_foot(
         )
     model.extrude(back, (0.0, 0.0, -HEEL * (forward + ahead)))
     ball, midfoot = BALL * forward, (1 - BALL) * forward
+    split = num_toes > 1 and front.num_faces >= FRONT_FACES
     caps = extrude_segment(model, front, (0, 0, midfoot), steps_for(midfoot, step, FOOT_RINGS - 1))
+    if split:
+        caps = model.extrude(caps, (0.0, 0.0, (1 - BALL_FRONT) * ball))
+        ball *= BALL_FRONT
     model.extrude(caps, (0.0, 0.0, ball))
 
 

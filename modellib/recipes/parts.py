@@ -494,7 +494,9 @@ def create_leg(
     limb = grow_leg(model, footprint, leg, step=step, name=name, prefix=p)
     leg_curves(model, limb, footprint, leg)
     foot = model.selection(p + "foot")
-    grow_foot(model, foot, leg.foot_length, leg.toe_length, step=step, leg=name)
+    grow_foot(
+        model, foot, leg.foot_length, leg.toe_length, num_toes=leg.num_toes, step=step, leg=name
+    )
     foot_curves(model, foot)
     medial = None if side is None else (-1.0 if side == "left" else 1.0)
     foot_model(

@@ -234,6 +234,16 @@ def test_a_narrow_hoof_grows_many_toes_from_its_steps_front_faces(num_toes, smoo
     test_every_toe_is_a_disk_of_threshold_faces_apart_from_the_others("quadruped", values)
 
 
+@pytest.mark.parametrize("num_toes", [4, 5])
+def test_the_second_toe_of_a_many_columned_ball_stays_clear_of_the_sole(num_toes):
+    """A leg of many columns leaves the ball's end, narrowed to the second toe, with
+    narrow edge columns; a √2 smoothing step pulls the toe's root corners towards the
+    ball's back, sideways along the ball's edges, and over a single long ball ring that
+    carried them past those columns (the sole folded under the toe's root)."""
+    values = dict(torso_cells=36, num_toes=num_toes, smooth_levels=1)
+    test_feet_meet_nothing_and_share_no_position("human", values)
+
+
 @pytest.mark.xfail(
     reason="known: at odd egg levels the legs grow from a staircase of diagonal cells and "
     "their rings are pleated (thick legs' shins fold before any foot grows), so some "
