@@ -19,9 +19,9 @@ def vector3(value: object, name: str, error: type[ValueError] = ValueError) -> n
         raise error(f"{name}: expected a 3-vector of numbers, got {value!r}") from None
     if v.shape != (3,):
         raise error(f"{name}: expected shape (3,), got {v.shape}")
-    if not np.all(np.isfinite(v)):
+    if not np.isfinite(v).all():
         raise error(f"{name}: must be finite, got {value!r}")
-    if not np.any(v):
+    if not v.any():
         raise error(f"{name}: must be non-zero")
     return v
 

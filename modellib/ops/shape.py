@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
+from numba import types
 
 from .. import grouping
 from ..checks import count, region_mask, vector3
@@ -36,7 +37,6 @@ VERTEX_RULES = ("facing", "extreme", "proportional")
 MISS_RULES = ("keep", "clamp", "raise")
 METHODS = ("polyline", "recursive")
 FACING_MIN_COS = 0.5  # a face faces the side when its normal is within 60° of it
-MAX_PAIRS = 4_000_000  # bound on the (vertex, segment) candidate pairs held at once
 _MAX_HALVINGS = 60
 _BLOCK = 16384  # lines bisected together
 
@@ -297,14 +297,21 @@ def _moved(
 def _frame(projection: object, displacement: object) -> tuple[np.ndarray, np.ndarray]:
     """In-plane unit axes ê1 (displacement) and ê2 = k̂ × ê1 (height), each (3,)."""
     k = vector3(projection, "projection", CurveError)
-    k = k / np.linalg.norm(k)
+    k = k / math.sqrt(k @ k)
     d = vector3(displacement, "displacement", CurveError)
     d_plane = d - (d @ k) * k
-    norm = np.linalg.norm(d_plane)
-    if norm < 1e-9 * np.linalg.norm(d):
+    norm = math.sqrt(d_plane @ d_plane)
+    if norm < 1e-9 * math.sqrt(d @ d):
         raise CurveError("displacement: must not be parallel to projection")
     e1 = d_plane / norm
-    return e1, np.cross(k, e1)
+    return e1, _cross(k, e1)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b of two (3,) vectors, as `np.cross` computes it, without its overhead."""
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
 
 
 def _side(side: object, e1: np.ndarray, cs: np.ndarray, centre: float, extent: float) -> float:
@@ -383,41 +390,51 @@ def _polyline_segments(
     (N,) int64 segment index, -1 where the line crosses no segment. A segment that
     truly spans the height beats one within ε of it; ties go to the lowest index.
     """
-    m = len(ch) - 1
-    n = len(height)
-    h0, h1 = ch[:-1], ch[1:]
     order = np.argsort(height, kind="stable")
-    sorted_h = height[order]
-    start = np.searchsorted(sorted_h, np.minimum(h0, h1) - eps, "left")
-    stop = np.searchsorted(sorted_h, np.maximum(h0, h1) + eps, "right")
-    count = np.where(h0 != h1, stop - start, 0)
-    ends = np.cumsum(count)
-    best = np.full(n, np.inf)
-    seg = np.full(n, -1, dtype=np.int64)
     penalty = 1.0 + 2.0 * (query.max(initial=cs.max()) - query.min(initial=cs.min()))
-    j0 = 0
-    while j0 < m:
-        done = ends[j0 - 1] if j0 else 0
-        j1 = max(int(np.searchsorted(ends, done + MAX_PAIRS, "right")), j0 + 1)
-        js = np.arange(j0, j1)
-        pair_seg = np.repeat(js, count[js])
-        first = grouping.sizes_to_offsets(count[js])[:-1]
-        pos = np.arange(len(pair_seg)) - np.repeat(first - start[js], count[js])
-        q = order[pos]
-        tau = (height[q] - h0[pair_seg]) / (h1 - h0)[pair_seg]
-        inside = (tau >= 0) & (tau <= 1)
-        tau = np.clip(tau, 0.0, 1.0)
-        dist = np.abs(cs[pair_seg] + tau * (cs[pair_seg + 1] - cs[pair_seg]) - query[q])
-        dist[~inside] += penalty  # a true crossing beats one within ε of a segment
-        chunk_best = np.full(n, np.inf)
-        np.minimum.at(chunk_best, q, dist)
-        win = dist == chunk_best[q]
-        chunk_seg = np.full(n, m, dtype=np.int64)
-        np.minimum.at(chunk_seg, q[win], pair_seg[win])
-        better = chunk_best < best  # strict: an earlier (lower) segment keeps a tie
-        best[better] = chunk_best[better]
-        seg[better] = chunk_seg[better]
-        j0 = j1
+    return _nearest_crossings(
+        np.ascontiguousarray(cs, dtype=np.float64),
+        np.ascontiguousarray(ch, dtype=np.float64),
+        np.ascontiguousarray(height, dtype=np.float64),
+        np.ascontiguousarray(query, dtype=np.float64),
+        order,
+        float(eps),
+        float(penalty),
+    )
+
+
+_LINE = types.Array(types.float64, 1, "C", readonly=True)
+
+
+@grouping.kernel(
+    grouping.OUT_INDEX(_LINE, _LINE, _LINE, _LINE, grouping.INDEX, types.float64, types.float64)
+)
+def _nearest_crossings(cs, ch, height, query, order, eps, penalty):  # pragma: no cover
+    """`_polyline_segments` over the lines ``order`` sorts by height: each segment visits
+    the run of heights it spans (binary search), so the work is the crossings' count."""
+    n = len(height)
+    sorted_h = np.empty(n)
+    for i in range(n):
+        sorted_h[i] = height[order[i]]
+    best = np.full(n, np.inf)
+    seg = np.full(n, -1, np.int64)
+    for j in range(len(ch) - 1):
+        h0, h1 = ch[j], ch[j + 1]
+        if h0 == h1:
+            continue
+        start = np.searchsorted(sorted_h, min(h0, h1) - eps, "left")
+        stop = np.searchsorted(sorted_h, max(h0, h1) + eps, "right")
+        for i in range(start, stop):
+            q = order[i]
+            tau = (height[q] - h0) / (h1 - h0)
+            inside = tau >= 0 and tau <= 1
+            tau = min(max(tau, 0.0), 1.0)
+            dist = abs(cs[j] + tau * (cs[j + 1] - cs[j]) - query[q])
+            if not inside:
+                dist += penalty  # a true crossing beats one within ε of a segment
+            if dist < best[q]:  # strict: a lower segment keeps a tie
+                best[q] = dist
+                seg[q] = j
     return seg
 
 
@@ -458,40 +475,64 @@ def _refine(
     for m in range(1, curve.degree + 1):
         derivative = curve(u[:-1], nu=m) * (width**m / math.factorial(m))[:, None]
         coef_s[m], coef_h[m] = derivative @ e1, derivative @ e2
-    g_lo = ch[seg] - height
-    g_hi = ch[seg + 1] - height
-    t = np.where(g_lo**2 <= g_hi**2, 0.0, 1.0)
-    idx = np.flatnonzero(g_lo * g_hi <= 0)
-    for block in range(0, len(idx), _BLOCK):  # blocks that stay in cache while bisected
-        i = idx[block : block + _BLOCK]
-        t[i] = _bisect(coef_h[:, seg[i]], height[i], g_lo[i], g_hi[i], 0.01 * eps)
+    t = _crossing_parameters(np.ascontiguousarray(coef_h), ch, seg, height, 0.01 * eps)
     return _horner(coef_s[:, seg], t)
 
 
-def _bisect(
-    coef: np.ndarray, target: np.ndarray, g_lo: np.ndarray, g_hi: np.ndarray, goal: float
-) -> np.ndarray:
-    """Roots in [0, 1] of ``sum_m coef[m] t^m = target``, coef (d + 1, N), target (N,).
+_COEFFICIENTS = types.Array(types.float64, 2, "C", readonly=True)
 
-    ``g_lo``, ``g_hi`` (N,) are the polynomial minus target at t = 0 and 1, of opposite
-    signs or zero; they are updated in place.
+
+@grouping.kernel(
+    types.float64[::1](_COEFFICIENTS, _LINE, grouping.INDEX, _LINE, types.float64)
+)
+def _crossing_parameters(coef, ch, seg, height, goal):  # pragma: no cover - compiled
+    """t in [0, 1] where the polynomial of segment ``seg`` (N,) reaches ``height`` (N,).
+
+    coef (d + 1, M) holds each segment's coefficients of t^m in row m; ``ch`` (M + 1,)
+    the polyline heights. Lines whose segment ends do not bracket their height take
+    the nearer end. The others are bisected in lockstep, in blocks of `_BLOCK` that
+    stay in cache, until every bracket of the block is straight: g at its midpoint
+    within ``goal`` of the chord through its ends; the last bracket is interpolated.
     """
-    lo, w = np.zeros(len(target)), 1.0
-    for _ in range(_MAX_HALVINGS):
-        w *= 0.5
-        mid = lo + w
-        g = _horner(coef, mid)
-        g -= target
-        bend = np.abs(g - 0.5 * (g_lo + g_hi)).max()
-        upper = g * g_lo > 0  # the root is in the upper half
-        lo += w * upper
-        g_lo += (g - g_lo) * upper
-        g_hi += (g - g_hi) * ~upper
-        if bend <= goal:
-            break
-    span = g_hi - g_lo
-    frac = np.divide(-g_lo, span, out=np.full_like(span, 0.5), where=span != 0)
-    return lo + w * np.clip(frac, 0.0, 1.0)
+    n = len(seg)
+    degree = coef.shape[0] - 1
+    t = np.empty(n)
+    g_lo = np.empty(n)
+    g_hi = np.empty(n)
+    for i in range(n):
+        g_lo[i] = ch[seg[i]] - height[i]
+        g_hi[i] = ch[seg[i] + 1] - height[i]
+        t[i] = 0.0 if g_lo[i] ** 2 <= g_hi[i] ** 2 else 1.0
+    idx = np.flatnonzero(g_lo * g_hi <= 0)
+    lo = np.empty(_BLOCK)
+    for first in range(0, len(idx), _BLOCK):
+        block = idx[first : first + _BLOCK]
+        lo[:] = 0.0
+        w = 1.0
+        for _ in range(_MAX_HALVINGS):
+            w *= 0.5
+            bend = 0.0
+            for k in range(len(block)):
+                i = block[k]
+                mid = lo[k] + w
+                g = coef[degree, seg[i]]
+                for m in range(degree - 1, -1, -1):
+                    g = g * mid + coef[m, seg[i]]
+                g -= height[i]
+                bend = max(bend, abs(g - 0.5 * (g_lo[i] + g_hi[i])))
+                if g * g_lo[i] > 0:  # the root is in the upper half
+                    lo[k] += w
+                    g_lo[i] += g - g_lo[i]
+                else:
+                    g_hi[i] += g - g_hi[i]
+            if bend <= goal:
+                break
+        for k in range(len(block)):
+            i = block[k]
+            span = g_hi[i] - g_lo[i]
+            frac = -g_lo[i] / span if span != 0 else 0.5
+            t[i] = lo[k] + w * min(max(frac, 0.0), 1.0)
+    return t
 
 
 def _chord(

@@ -266,13 +266,37 @@ def test_curve_end_heights_are_inclusive_within_tolerance():
         assert r.report.missed == 0
 
 
-def test_polyline_chunking_does_not_change_the_result(monkeypatch):
-    m = box(cells=(3, 7, 3))
-    curve = BSpline([[0.5, 1, 0], [0.3, 0.5, 0], [0.45, 0, 0], [0.25, -0.5, 0], [0.4, -1, 0]])
-    whole = run(m, curve)
-    monkeypatch.setattr(shape_op, "MAX_PAIRS", 7)
-    np.testing.assert_array_equal(run(m, curve).vertices, whole.vertices)
-    assert run(m, curve).report == whole.report
+def nearest_crossings_by_brute_force(cs, ch, height, query, eps):
+    """Every (line, segment) pair at once: the spec of `_polyline_segments`."""
+    h0, h1 = ch[:-1], ch[1:]
+    spans = (np.minimum(h0, h1) - eps <= height[:, None]) & (
+        height[:, None] <= np.maximum(h0, h1) + eps
+    )
+    spans &= h0 != h1
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tau = (height[:, None] - h0) / (h1 - h0)
+    inside = (tau >= 0) & (tau <= 1)
+    at = cs[:-1] + np.clip(tau, 0, 1) * (cs[1:] - cs[:-1])
+    penalty = 1.0 + 2.0 * (max(query.max(), cs.max()) - min(query.min(), cs.min()))
+    dist = np.where(spans, np.abs(at - query[:, None]) + penalty * ~inside, np.inf)
+    return np.where(spans.any(axis=1), np.argmin(dist, axis=1), -1)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    polyline=st.lists(st.tuples(st.integers(-4, 4), st.integers(-4, 4)), min_size=2, max_size=9),
+    lines=st.lists(st.tuples(st.integers(-10, 10), st.integers(-10, 10)), min_size=1, max_size=30),
+)
+def test_polyline_crossings_match_every_pair_tried(polyline, lines):
+    # integer grids (heights on the polyline's vertices, horizontal segments, ties) are
+    # the hard cases; halves put lines between the vertices too
+    cs, ch = np.array(polyline, dtype=float).T
+    height, query = np.array(lines, dtype=float).T / 2
+    eps = 1e-9
+    np.testing.assert_array_equal(
+        shape_op._polyline_segments(cs, ch, height, query, eps),
+        nearest_crossings_by_brute_force(cs, ch, height, query, eps),
+    )
 
 
 def test_shaping_is_deterministic_and_leaves_inputs_alone():
