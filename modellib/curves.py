@@ -51,7 +51,7 @@ class Curve:
         (n, 3) float64 points (or derivative vectors)
         """
         uu = np.asarray(u, dtype=np.float64)
-        if not np.all((uu >= 0.0) & (uu <= 1.0)):  # also rejects NaN
+        if not ((uu >= 0.0) & (uu <= 1.0)).all():  # also rejects NaN
             raise ValueError("u: curve parameters must be finite and lie in [0, 1]")
         count(nu, "nu", 0)
         if nu > self.degree:
@@ -76,7 +76,7 @@ def _control_points(points: object, minimum: int, why: str) -> np.ndarray:
         raise DegenerateCurveError(f"points: expected shape (n, 3), got {p.shape}")
     if len(p) < minimum:
         raise DegenerateCurveError(f"points: {why} needs at least {minimum}, got {len(p)}")
-    if not np.all(np.isfinite(p)):
+    if not np.isfinite(p).all():
         bad = int(np.flatnonzero(~np.isfinite(p).all(axis=1))[0])
         raise DegenerateCurveError(f"points: control point {bad} is not finite: {p[bad]}")
     p.flags.writeable = False
@@ -136,14 +136,17 @@ class BSpline(Curve):
         self.points = _control_points(points, k + 1, f"a degree-{k} B-spline")
         n = len(self.points)
         if knots is None:
-            t = np.concatenate([np.zeros(k), np.linspace(0.0, 1.0, n - k + 1), np.ones(k)])
+            inner = np.linspace(0.0, 1.0, n - k + 1)
+            t = np.concatenate([np.zeros(k), inner, np.ones(k)])
+            self.breaks = inner[1:-1]
         else:
             t = _check_knots(knots, n, k)
+            self.breaks = np.unique(t[(t > 0.0) & (t < 1.0)])
         self.degree = k
         self.knots = t
         self.knots.flags.writeable = False
-        self.breaks = np.unique(t[(t > 0.0) & (t < 1.0)])
-        self._spline = si.BSpline(t, self.points, k)
+        # the checks above are SciPy's and more, so its unchecked constructor is safe
+        self._spline = si.BSpline.construct_fast(t, self.points, k)
 
     def _evaluate(self, u: np.ndarray, nu: int) -> np.ndarray:
         return self._spline(u, nu)
