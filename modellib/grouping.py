@@ -258,24 +258,53 @@ def connected_labels(num_nodes: int, a: np.ndarray, b: np.ndarray) -> np.ndarray
     Parameters
     ----------
     num_nodes : int
-    a, b : (m,) int64 edge endpoints
+    a, b : (m,) int64 edge endpoints in [0, num_nodes)
 
     Returns
     -------
     (num_nodes,) int64 component id per node, numbered by each component's smallest node.
     """
-    from scipy.sparse import coo_array
-    from scipy.sparse.csgraph import connected_components
+    a = np.ascontiguousarray(a, dtype=np.int64)
+    b = np.ascontiguousarray(b, dtype=np.int64)
+    if len(a) != len(b):
+        raise ValueError(f"a, b: {len(a)} and {len(b)} edge ends")
+    if len(a) and (min(a.min(), b.min()) < 0 or max(a.max(), b.max()) >= num_nodes):
+        raise ValueError(f"a, b: an edge end lies outside the {num_nodes} nodes")
+    return _component_labels(num_nodes, a, b)
 
-    # float64 data: scipy's graph routines would otherwise convert a copy
-    graph = coo_array((np.ones(len(a)), (a, b)), shape=(num_nodes, num_nodes)).tocsr()
-    _, labels = connected_components(graph, directed=False)
-    # renumber deterministically: by first occurrence
-    first = np.full(labels.max() + 1 if num_nodes else 0, num_nodes, dtype=np.int64)
-    np.minimum.at(first, labels, np.arange(num_nodes, dtype=np.int64))
-    rank = np.empty_like(first)
-    rank[np.argsort(first, kind="stable")] = np.arange(len(first))
-    return rank[labels]
+
+@kernel(types.void(types.int64[::1], types.int64, types.int64))
+def union(parent, a, b):  # pragma: no cover - compiled
+    """Join the sets of ``a`` and ``b`` in the union-find forest ``parent`` (n,), under
+    the smaller root, so that every root is its set's smallest node (path halving)."""
+    while parent[a] != a:
+        parent[a] = parent[parent[a]]
+        a = parent[a]
+    while parent[b] != b:
+        parent[b] = parent[parent[b]]
+        b = parent[b]
+    parent[max(a, b)] = min(a, b)
+
+
+@kernel(OUT_INDEX(types.int64, INDEX, INDEX))
+def _component_labels(num_nodes, a, b):  # pragma: no cover - compiled
+    """`connected_labels` by union-find: a node's root is its component's smallest node,
+    met first in node order, so the components are numbered as they are met."""
+    parent = np.arange(num_nodes)
+    for i in range(len(a)):
+        union(parent, a[i], b[i])
+    labels = np.empty(num_nodes, np.int64)
+    count = 0
+    for v in range(num_nodes):
+        root = v
+        while parent[root] != root:
+            root = parent[root]
+        if root == v:
+            labels[v] = count
+            count += 1
+        else:
+            labels[v] = labels[root]
+    return labels
 
 
 def path_roots(num_nodes: int, a: np.ndarray, b: np.ndarray, longest: int) -> np.ndarray:

@@ -12,6 +12,7 @@ import numpy as np
 
 WORD = 64
 """Bits per word of a label row."""
+_BIT = tuple(np.uint64(1 << b) for b in range(WORD))  # each bit's word value, made once
 
 
 class LabelSet:
@@ -42,19 +43,19 @@ class LabelSet:
                     [self.bits, np.zeros((self.num_faces, 1), dtype=np.uint64)], axis=1
                 )
         faces = np.flatnonzero(faces) if faces.dtype == bool else faces  # indices scatter faster
-        self.bits[faces, bit // WORD] |= np.uint64(1 << (bit % WORD))
+        self.bits[faces, bit // WORD] |= _BIT[bit % WORD]
         return bit
 
     def release(self, bit: int) -> None:
         """Clear ``bit`` on every face and make it available again."""
-        self.bits[:, bit // WORD] &= ~np.uint64(1 << (bit % WORD))
+        self.bits[:, bit // WORD] &= ~_BIT[bit % WORD]
         self._free.append(bit)
 
     def mask(self, bit: int | None) -> np.ndarray:
         """(F,) bool faces carrying ``bit``; every face for None (the root)."""
         if bit is None:
             return np.ones(self.num_faces, dtype=bool)
-        return (self.bits[:, bit // WORD] & np.uint64(1 << (bit % WORD))) != 0
+        return (self.bits[:, bit // WORD] & _BIT[bit % WORD]) != 0
 
     def carry(self, parents: np.ndarray, policy: str = "union") -> None:
         """Relabel for new faces made from old ones.

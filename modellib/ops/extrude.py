@@ -427,14 +427,7 @@ def _closed_pieces(face, twin, boundary, num_faces):  # pragma: no cover - compi
     parent = np.arange(num_faces)
     for i in range(len(face)):
         if twin[i] > i:
-            a, b = face[i], face[twin[i]]
-            while parent[a] != a:
-                parent[a] = parent[parent[a]]
-                a = parent[a]
-            while parent[b] != b:
-                parent[b] = parent[parent[b]]
-                b = parent[b]
-            parent[max(a, b)] = min(a, b)
+            grouping.union(parent, face[i], face[twin[i]])
     bounded = np.zeros(num_faces, np.bool_)
     for f in range(num_faces):
         a = f

@@ -507,7 +507,8 @@ def test_model_level_bad_input():
 @settings(max_examples=30, deadline=None)
 @given(small_cells, st.floats(0.0, 1.0), st.integers(0, 2**32 - 1))
 def test_corner_fans_match_a_general_graph_search(cells, density, seed):
-    # the fans the extrusion relies on, against scipy's connected components
+    # the fans the extrusion relies on, against the graph components (themselves checked
+    # against scipy's in test_grouping)
     from modellib.grouping import connected_labels
 
     topo = Model.box(cells=cells).topology
