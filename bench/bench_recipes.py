@@ -1,7 +1,8 @@
 """Recipes: build time of every registered recipe at its defaults, and the human
-across its level-of-detail range (issue 5 targets: the default human in under
-50 ms; cost linear in faces, so the time per face at the highest detail within
-2x of the default's).
+across its level-of-detail range. Targets: issue 19's build times at the defaults
+(human <= 20 ms, egg human and Luggage <= 40 ms; issue 14's bound on the human is
+< 60 ms), and issue 5's linear cost: the time per face at the highest detail
+within 2x of the default's.
 
 Peers, measured in the same run: for each recipe, the time to copy the built
 model (a floor for handing out that many faces); for the human's torso, the same
@@ -19,7 +20,9 @@ from modellib.recipes.torso import create_torso
 
 from .timing import measure, print_rows, row
 
-DEFAULT_HUMAN_MS = 50.0
+#: issue 19's build-time targets at the defaults, in ms; issue 14 bounds the human's at 60
+DEFAULT_MS = {"human": 20.0, "egg_human": 40.0, "luggage": 40.0}
+HUMAN_BOUND_MS = 60.0
 PER_FACE_RATIO = 2.0
 SWEEP = [  # (torso_cells, smooth_levels), coarse to the highest detail
     (2, 0),
@@ -41,19 +44,31 @@ def _defaults(runs: int) -> list[dict]:
         model = recipe.build()
         build = measure(recipe.build, runs=runs)
         copy = measure(model.copy, runs=runs)
-        is_human = name == "human"
+        ms = build.median * 1e3
+        target = DEFAULT_MS.get(name)
         rows.append(
             row(
                 f"{name} at defaults ({model.num_faces} faces)",
-                build.median * 1e3,
+                ms,
                 "ms",
                 spread=build.spread,
                 peer="Model.copy of the result",
                 peer_figure=copy.median * 1e3,
-                target=f"< {DEFAULT_HUMAN_MS:.0f} ms" if is_human else "",
-                met=build.median * 1e3 < DEFAULT_HUMAN_MS if is_human else None,
+                target="" if target is None else f"<= {target:.0f} ms",
+                met=None if target is None else ms <= target,
             )
         )
+        if name == "human":
+            rows.append(
+                row(
+                    "human at defaults, issue 14's bound",
+                    ms,
+                    "ms",
+                    spread=build.spread,
+                    target=f"< {HUMAN_BOUND_MS:.0f} ms",
+                    met=ms < HUMAN_BOUND_MS,
+                )
+            )
     return rows
 
 

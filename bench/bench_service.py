@@ -36,7 +36,7 @@ ROOT = Path(__file__).resolve().parents[1]
 WRK = "/usr/bin/wrk"
 NGINX = "/usr/sbin/nginx"
 CACHE_BYTES = 256 * 2**20
-HIT_SHARE_TARGET = 0.5  # of nginx's throughput at 64 connections
+HIT_SHARE_TARGET = 0.6  # of nginx's throughput at 64 connections (issue 19)
 P99_TARGET_MS = 30.0
 POST_SCRIPT = """wrk.method = "POST"
 wrk.body = "{}"
@@ -250,7 +250,7 @@ def run(quick: bool = False) -> list[dict]:
                             spread=hit["spread"],
                             peer=peer_name,
                             peer_figure=peer["rps"],
-                            target=">= 50% of nginx" if loaded else "",
+                            target=f">= {HIT_SHARE_TARGET:.0%} of nginx" if loaded else "",
                             met=hit["rps"] >= HIT_SHARE_TARGET * peer["rps"] if loaded else None,
                         ),
                         row(
