@@ -80,7 +80,8 @@ class RequestLimitsMiddleware:
             if complete:
                 return await receive()  # after the body: only a disconnect, no deadline
             try:
-                message = await asyncio.wait_for(receive(), max(0.0, deadline - loop.time()))
+                async with asyncio.timeout_at(deadline):  # a timer, not a task per message
+                    message = await receive()
             except TimeoutError:
                 raise LimitError(408, self.too_slow, headers={"Connection": "close"}) from None
             if message["type"] == "http.request":
