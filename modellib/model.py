@@ -504,14 +504,22 @@ class Model:
         return result.report
 
     def shape_to_section(
-        self, selection: Selection, section: Any, axis: int, only: Any = None
+        self,
+        selection: Selection,
+        section: Any,
+        axis: int,
+        only: Any = None,
+        *,
+        edges: Any = None,
     ) -> ShapeReport:
         """Displace the selection's vertices (those in the (V,) mask ``only``, if given)
-        radially onto the prism swept by the convex ``section`` (k, 2) along coordinate
-        ``axis``; see `modellib.ops.shape.shape_to_section`."""
+        radially (or straight onto the section's edges ``edges`` (V,)) onto the prism
+        swept by the convex ``section`` (k, 2) along coordinate ``axis``; see
+        `modellib.ops.shape.shape_to_section`."""
         sel = self._own(selection)
         result = shape_to_section(
-            self._vertices, self._corners, self._offsets, sel.face_mask(), section, axis, only
+            self._vertices, self._corners, self._offsets, sel.face_mask(), section, axis, only,
+            edges=edges,
         )
         self._set_arrays(result.vertices)
         return result.report

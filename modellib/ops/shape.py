@@ -561,6 +561,7 @@ def shape_to_section(
     axis: int,
     /,
     only: np.ndarray | None = None,
+    edges: np.ndarray | None = None,
 ) -> ShapeResult:
     """Displace the region's vertices radially onto the prism swept by a closed convex
     ``section`` along coordinate ``axis``.
@@ -569,7 +570,10 @@ def shape_to_section(
     centre (the mean of its points) through it, to where the ray leaves the section;
     its coordinate along the axis is kept. A vertex at the centre stays. A prism grown
     from a pleated footprint (a staircase of diagonal cells) becomes one of its
-    convex hull, with every vertex moved outwards only.
+    convex hull, with every vertex moved outwards only. With ``edges``, each vertex
+    moves instead straight onto the edge given for it (its foot, clamped to the edge):
+    a vertex in a deep, narrow pocket onto the pocket's lid, where its ray would carry
+    it along the lid, past its neighbours.
 
     Parameters
     ----------
@@ -581,6 +585,8 @@ def shape_to_section(
         coordinates (the two axes other than ``axis``, ascending)
     axis : int in {0, 1, 2}
     only : (V,) bool or None, the vertices that may move (None: all of the region's)
+    edges : (V,) int or None, for each moving vertex the edge (from point i to i + 1)
+        it moves straight onto (None: along the rays)
 
     Returns
     -------
@@ -599,8 +605,22 @@ def shape_to_section(
     used[corners[np.repeat(mask, np.diff(offsets))]] = True
     ids = np.flatnonzero(used if only is None else used & np.asarray(only, dtype=bool))
     cross = [i for i in range(3) if i != axis]
+    out = np.array(points, dtype=np.float64)
+    p = points[ids][:, cross]
+    if edges is None:
+        out[np.ix_(ids, cross)] = _along_rays(p, polygon)
+    else:
+        out[np.ix_(ids, cross)] = _onto_edges(p, polygon, np.asarray(edges)[ids])
+    shift = np.linalg.norm(out[ids] - points[ids], axis=1)
+    report = ShapeReport(len(ids), 0, float(shift.max()) if len(ids) else 0.0)
+    return ShapeResult(out, report)
+
+
+def _along_rays(p: np.ndarray, polygon: np.ndarray) -> np.ndarray:
+    """(n, 2) where the rays from the convex ``polygon``'s centre through ``p`` (n, 2)
+    leave it (``p`` itself at the centre)."""
     centre = polygon.mean(axis=0)
-    d = points[ids][:, cross] - centre  # (n, 2) rays
+    d = p - centre  # (n, 2) rays
     a = polygon - centre  # (k, 2) edges a -> b
     e = np.roll(polygon, -1, axis=0) - polygon
     # centre + t d = a + s e: t = (a × e) / (d × e), s = (a × d) / (d × e)
@@ -611,8 +631,13 @@ def shape_to_section(
     hit = (den != 0) & (t > 0) & (s >= -1e-12) & (s <= 1 + 1e-12)
     scale = np.where(hit, t, np.inf).min(axis=1)
     scale = np.where(np.isfinite(scale), scale, 1.0)
-    out = np.array(points, dtype=np.float64)
-    out[np.ix_(ids, cross)] = centre + scale[:, None] * d
-    shift = np.linalg.norm(out[ids] - points[ids], axis=1)
-    report = ShapeReport(len(ids), 0, float(shift.max()) if len(ids) else 0.0)
-    return ShapeResult(out, report)
+    return centre + scale[:, None] * d
+
+
+def _onto_edges(p: np.ndarray, polygon: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """(n, 2) the feet of ``p`` (n, 2) on the ``polygon``'s edges ``edges`` (n,),
+    clamped to them."""
+    a = polygon[edges]
+    e = np.roll(polygon, -1, axis=0)[edges] - a
+    t = np.clip(np.einsum("nj,nj->n", p - a, e) / np.einsum("nj,nj->n", e, e), 0.0, 1.0)
+    return a + t[:, None] * e

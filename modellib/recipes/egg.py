@@ -191,7 +191,8 @@ def egg_and_footprints(p: EggParams) -> tuple[Model, dict, dict, float]:
     half = ARM_SLAB * (hi[1] - lo[1]) / p.egg_depth
     arms = {side: select_at_least(band, n, y=(0.5 - ARM_SLAB, 0.5 + ARM_SLAB),
                                   z=(0.5 - half, 0.5 + half),
-                                  facing=((out, 0.0, 0.0), ARM_FACING), growth=ARM_GROWTH)
+                                  facing=((out, 0.0, 0.0), ARM_FACING), growth=ARM_GROWTH,
+                                  connected=True)
             for side, out in (("left", 1.0), ("right", -1.0))}  # fmt: skip
     base = egg.select(y=(0.0, 0.2))
     down = ((0.0, -1.0, 0.0), 0.5)

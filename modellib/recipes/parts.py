@@ -24,9 +24,9 @@ from ..selection import Selection
 from .blocks import steps_for
 from .face import FaceSpec, create_face
 from .foot import FOOT_RINGS, foot_curves, foot_model, grow_foot, toe_faces_bound
-from .hand import FINGER_SHARE, HandSpec, create_hands
+from .hand import FINGER_SHARE, HandSpec, create_hands, largest_pieces
 from .outlines import ARM, HEAD, LEG, NECK, Mark
-from .shaping import flatten, profile, round_mirrored, round_sections, stations
+from .shaping import convex_rings, flatten, profile, round_mirrored, round_sections, stations
 
 # Fewest extrusion rings per segment, so every outline has rings to act on.
 HEAD_RINGS = (2, 4)  # neck, head
@@ -176,9 +176,14 @@ def select_at_least(
     facing: tuple[tuple[float, float, float], float] | None = None,
     max_width: float = 0.5,
     growth: float = 2.0,
+    connected: bool = False,
 ) -> Selection:
     """``parent.select(x, y, z)``, its ratio slabs widened ``growth`` times (by 0.01 at
-    least) until it holds ``min_faces``; a small ``growth`` holds not many more.
+    least) until it holds ``min_faces``; a small ``growth`` holds not many more. With
+    ``connected``, its largest edge-connected piece (`hand.largest_pieces`) must hold
+    them and is returned: a thin slab of diagonal cells (√2 at odd levels) holds a row
+    of faces touching only at their corners, which would grow into prisms meeting
+    along an edge.
 
     Slabs touching 0 or 1 grow away from that end, others about their middle; used
     where a thin slab (the seed's 1 %) may miss the faces of a curved base shape.
@@ -187,8 +192,13 @@ def select_at_least(
     ratios = {"x": x, "y": y, "z": z}
     while True:
         sel = parent.select(**ratios, facing=facing)
+        if connected and sel.num_faces:
+            piece = parent.where(largest_pieces(parent.model, [sel])[0])
+            sel.release()
+            sel = piece
         if sel.num_faces >= min_faces:
             return sel
+        sel.release()
         widths = [hi - lo for lo, hi in (r for r in ratios.values() if r is not None)]
         if not widths or min(widths) >= max_width:
             raise EmptySelectionError(
@@ -338,10 +348,12 @@ def grow_arm(
     rounded: bool = True,
 ) -> Selection:
     """Upper arm, forearm and hand extruded along ``out`` · x, each a child of the last,
-    with rings at the outline's stations; the upper arm and forearm are rounded (unless
-    not ``rounded``: `round_arms` rounds both arms of a figure at once)."""
+    with rings at the outline's stations and a convex section (`convex_rings`); the upper
+    arm and forearm are rounded (unless not ``rounded``: `round_arms` rounds both arms of
+    a figure at once)."""
     names = tuple(prefix + part for part in ("arm", "forearm", "hand"))
     limb = grow_limb(model, footprint, (out, 0.0, 0.0), names, arm.ring_lengths(step))
+    convex_rings(model, limb, (out, 0.0, 0.0))
     if rounded:
         round_arms(model, {prefix: (limb, out)}, arm)
     return limb

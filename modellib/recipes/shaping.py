@@ -170,9 +170,9 @@ def disc_factors(q: np.ndarray, weight: float) -> tuple[np.ndarray, np.ndarray]:
 
 def ring_distances(
     model: Model, part: Selection, limb: Selection, a: int, sign: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """The root ring of a prism grown along axis ``a`` (direction ``sign``) and how far
-    each vertex lies from it.
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The root ring of a prism grown along axis ``a`` (direction ``sign``), how far
+    each vertex lies from it, and the root vertex it was extruded from.
 
     Returns
     -------
@@ -181,6 +181,8 @@ def ring_distances(
         from the root vertex it was extruded from (same cross coordinates, which
         extrusion along the axis keeps exactly); +inf for a cap vertex extruded from
         inside the footprint, NaN for vertices outside ``part``
+    source : (V,) int64 for each of ``part``'s vertices with a distance, that root vertex;
+        -1 for the others
     """
     v = model.vertices
     sizes = model.face_sizes
@@ -198,7 +200,61 @@ def ring_distances(
     found = origin[key[len(root) :]]
     distance = np.full(len(v), np.nan)
     distance[ids] = np.where(found >= 0, sign * (v[ids, a] - v[np.maximum(found, 0), a]), np.inf)
-    return root, distance
+    source = np.full(len(v), -1)
+    source[ids] = found
+    return root, distance, source
+
+
+# of the section's size: a root vertex deeper inside its hull is a pleat's (a staircase of
+# diagonal cells is pleated some 15-30 % deep; axis-aligned cells on the curved egg bow in
+# by 0.3 % at its defaults, and stay as they are)
+PLEAT_DEPTH = 0.02
+
+
+def convex_rings(model: Model, limb: Selection, axis: Sequence[float]) -> None:
+    """Push the rings of a prism ``limb`` grown along ``axis`` (a signed coordinate unit
+    vector) out onto the convex hull of its root ring's section: a footprint of diagonal
+    cells (the egg's at odd √2 levels) is a staircase whose pleats every ring copies, and
+    the outline's narrowing turns them into thin teeth that fold once smoothed.
+
+    Each pocket of the root ring (its vertices between two hull vertices along it) goes
+    straight onto its lid, the hull edge between them (`Model.shape_to_section` with
+    ``edges``), so the ring keeps its order. The root ring stays on the parent, the cap's
+    inside stays, and vertices on the hull or shallowly inside it (`PLEAT_DEPTH`) do not
+    move."""
+    a = int(np.argmax(np.abs(np.asarray(axis, dtype=np.float64))))
+    root, distance, source = ring_distances(model, limb, limb, a, float(np.sign(axis[a])))
+    cross = [i for i in range(3) if i != a]
+    section = model.vertices[root][:, cross]
+    order = ConvexHull(section).vertices  # counter-clockwise
+    hull = section[order]
+    edge = np.roll(hull, -1, axis=0) - hull
+    rel = section[:, None, :] - hull[None]
+    inside = (edge[:, 0] * rel[..., 1] - edge[:, 1] * rel[..., 0]) / np.linalg.norm(edge, axis=1)
+    deep = inside.min(axis=1) > PLEAT_DEPTH * float(np.ptp(section, axis=0).max())
+    if not deep.any():
+        return
+    # the root ring's order: the limb's edges between two root vertices (its root band's)
+    local = np.full(model.num_vertices, -1)
+    local[root] = np.arange(len(root))
+    here, there = local[model.corners], local[model.corners[model.topology.next_corner]]
+    on_ring = np.repeat(limb.face_mask(), model.face_sizes) & (here >= 0) & (there >= 0)
+    ahead, behind = np.arange(len(root)), np.arange(len(root))
+    ahead[here[on_ring]], behind[there[on_ring]] = there[on_ring], here[on_ring]
+    on_hull = np.zeros(len(root), dtype=bool)
+    on_hull[order] = True
+    ahead[on_hull], behind[on_hull] = np.flatnonzero(on_hull), np.flatnonzero(on_hull)
+    while not (on_hull[ahead].all() and on_hull[behind].all()):  # pointer doubling
+        ahead, behind = ahead[ahead], behind[behind]
+    at = np.full(len(root), -1)
+    at[order] = np.arange(len(order))
+    first, last = at[behind], at[ahead]
+    lid = np.where((first + 1) % len(order) == last, first, last)  # either way round
+    moves = (source >= 0) & (np.nan_to_num(distance) > 0)
+    moves[moves] = deep[local[source[moves]]]
+    edges = np.full(model.num_vertices, -1)
+    edges[moves] = lid[local[source[moves]]]
+    model.shape_to_section(limb, hull, a, moves, edges=edges)
 
 
 def section_extents(points: np.ndarray, across: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -264,7 +320,7 @@ def round_mirrored(
     part = limbs[0][0]
     for i, (piece, limb, axis) in enumerate(limbs):
         sign = float(np.sign(axis[a]))
-        found, d = ring_distances(model, piece, limb, a, sign)
+        found, d, _ = ring_distances(model, piece, limb, a, sign)
         distance = np.where(np.isnan(distance), d, distance)
         if i == 0:
             root = found  # one root ring gives the section: the others mirror it

@@ -16,6 +16,7 @@ from solids import check_parts, check_solid
 from modellib import Model, grouping, recipes
 from modellib.errors import ThresholdNotReachedError
 from modellib.recipes import hand
+from modellib.recipes.egg import egg_and_footprints
 from modellib.recipes.hand import FINGER_RINGS, FINGER_SHARE, HandSpec, create_hands
 from modellib.selection import Selection
 
@@ -265,6 +266,16 @@ ARM_DRAWS = [
     ("egg_human", {"egg_width": 0.774, "egg_height": 0.421, "egg_depth": 0.307,
                    "taper": 0.023, "levels": 9, "min_faces": 3, "arm_length": 0.353,
                    "arm_thickness": 0.121}),
+    # footprints of diagonal cells (odd levels), pleated: the arm's rings copied the
+    # pleats, which the outline narrowed into teeth that folded (`shaping.convex_rings`);
+    # the thumb grew from one tooth's flank
+    ("egg_human", {"egg_width": 0.972, "egg_height": 0.5213, "egg_depth": 0.4362,
+                   "taper": 0.4235, "levels": 11, "min_faces": 2, "arm_length": 0.7869,
+                   "arm_thickness": 0.0619, "leg_length": 0.5925, "smooth_levels": 0}),
+    ("egg_human", {"egg_width": 0.9551286131416696, "egg_height": 0.3957280765541068,
+                   "egg_depth": 0.7126254876015448, "taper": 0.180048766383043, "levels": 9,
+                   "min_faces": 12, "arm_length": 0.26953288011820276,
+                   "arm_thickness": 0.10989419963509259, "smooth_levels": 2}),
 ]  # fmt: skip
 
 
@@ -276,6 +287,20 @@ def test_drawn_arms_do_not_intersect(recipe, values):
         if any(part in name for part in ("arm", *HAND_PARTS)):
             mask |= sel.face_mask()
     assert not mask[model.self_intersections()].any(), "an arm's faces intersect"
+
+
+def test_an_egg_arm_footprint_of_diagonal_cells_is_one_piece():
+    # a thin slab of diagonal cells held a row of faces touching only at their corners,
+    # which grew into prisms meeting along their edges (4274 pairs, 330 coincident groups)
+    params = recipes.get("egg_human").params(
+        {"egg_width": 0.9699555050799602, "egg_height": 0.30854208514376613,
+         "egg_depth": 0.2923020101552092, "taper": 0.44701092830360706, "levels": 11,
+         "min_faces": 2, "leg_length": 0.8595038920092088}
+    )  # fmt: skip
+    model, arms, _, _ = egg_and_footprints(params)
+    for footprint in arms.values():
+        piece = hand.largest_pieces(model, [footprint])[0]
+        assert footprint.num_faces >= 2 and np.array_equal(piece, footprint.face_mask())
 
 
 def test_the_default_hands_stay_lean(default):

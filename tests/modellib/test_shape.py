@@ -509,6 +509,27 @@ def test_shape_to_section_moves_only_the_chosen_vertices():
     assert np.allclose(np.abs(m.vertices[8:, [0, 2]]).max(axis=1), 1.0)
 
 
+def test_shape_to_section_moves_straight_onto_the_given_edges():
+    m = pleated_prism()
+    before = m.vertices.copy()
+    only = np.zeros(m.num_vertices, dtype=bool)
+    only[[1, 9]] = True  # the pleat (0, -0.5) under the square's edge 0, at both ends
+    edges = np.zeros(m.num_vertices, dtype=np.int64)
+    edges[[1, 9]] = 0
+    report = m.shape_to_section(m.root, SQUARE, 1, only, edges=edges)
+    assert np.allclose(m.vertices[[1, 9]][:, [0, 2]], [[0.0, -1.0], [0.0, -1.0]])
+    assert np.array_equal(m.vertices[~only], before[~only])
+    assert report.moved == 2 and report.max_displacement == pytest.approx(0.5)
+
+
+def test_shape_to_section_clamps_a_foot_to_its_edge():
+    m = pleated_prism()
+    edges = np.ones(m.num_vertices, dtype=np.int64)  # edge 1: x = 1, z from -1 to 1
+    m.shape_to_section(m.root, SQUARE, 1, edges=edges)
+    assert np.allclose(m.vertices[:, 0], 1.0)
+    assert np.all(np.abs(m.vertices[:, 2]) <= 1.0 + 1e-12)
+
+
 @pytest.mark.parametrize(
     "section", [np.zeros((2, 2)), np.zeros((4, 3)), np.array([[0, 0], [1, 0], [np.nan, 1]])]
 )
