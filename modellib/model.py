@@ -518,7 +518,13 @@ class Model:
         `modellib.ops.shape.shape_to_section`."""
         sel = self._own(selection)
         result = shape_to_section(
-            self._vertices, self._corners, self._offsets, sel.face_mask(), section, axis, only,
+            self._vertices,
+            self._corners,
+            self._offsets,
+            sel.face_mask(),
+            section,
+            axis,
+            only,
             edges=edges,
         )
         self._set_arrays(result.vertices)
