@@ -115,9 +115,11 @@ def hand_faces_bound(end: int, ring: int) -> int:
 
 
 def slab_counts(model: Model, region: Selection) -> np.ndarray:
-    """(4,) faces of ``region`` wholly inside each finger slab: the test of
-    `Selection.select`, for all slabs at once."""
-    faces = region.face_indices()
+    """(4,) faces of ``region`` off its rim (`off_root`) wholly inside each finger slab
+    (of ``region``'s box): the test of `Selection.select`, for all slabs at once."""
+    clear = off_root(model, region)
+    faces = clear.face_indices()
+    clear.release()
     if len(faces) == 0:
         return np.zeros(NUM_FINGERS - 1, dtype=np.int64)
     lo, hi = region.bounding_box()
@@ -236,11 +238,15 @@ def _union(selections: Sequence[Selection]) -> Selection:
 
 def finger_footprints(model: Model, end: Selection, names: Sequence[str]) -> list[Selection]:
     """The fingers ``names`` (2 to 5): of the knuckles' faces in each finger's slab
-    (`finger_slabs`, z ratios) and `KNUCKLE_BAND` (y ratios), the largest edge-connected
-    piece."""
-    sels = [end.select(z=(float(lo), float(hi)), y=KNUCKLE_BAND) for lo, hi in finger_slabs()]
+    (`finger_slabs`, z ratios) and `KNUCKLE_BAND` (y ratios) off the knuckles' rim (a
+    face touching the palm's sides: on a tapered or slanted palm end an outer finger's
+    slab reaches them, and its root ring, on the palm's edge, folded once smoothed), the
+    largest edge-connected piece."""
+    clear = off_root(model, end)
+    slabs = [end.select(z=(float(lo), float(hi)), y=KNUCKLE_BAND) for lo, hi in finger_slabs()]
+    sels = [slab & clear for slab in slabs]
     pieces = largest_pieces(model, sels)
-    for sel in sels:
+    for sel in [*slabs, *sels, clear]:
         sel.release()
     return [end.where(piece, name) for piece, name in zip(pieces, names, strict=True)]
 

@@ -276,6 +276,12 @@ ARM_DRAWS = [
                    "egg_depth": 0.7126254876015448, "taper": 0.180048766383043, "levels": 9,
                    "min_faces": 12, "arm_length": 0.26953288011820276,
                    "arm_thickness": 0.10989419963509259, "smooth_levels": 2}),
+    # a thin, slanted palm end refined into slivers: fingers 2 and 5 grew from faces on its
+    # rim and folded into the palm's sides once smoothed (`hand.finger_footprints`)
+    ("egg_human", {"egg_width": 0.4001757869343681, "egg_height": 0.2803778318005491,
+                   "egg_depth": 0.5812932694631316, "taper": 0.3197359682598167, "levels": 10,
+                   "min_faces": 10, "arm_length": 0.9899514741730298,
+                   "arm_thickness": 0.09901809126531269, "smooth_levels": 1}),
 ]  # fmt: skip
 
 
