@@ -244,12 +244,17 @@ def convex_rings(model: Model, limb: Selection, axis: Sequence[float]) -> None:
     on_hull = np.zeros(len(root), dtype=bool)
     on_hull[order] = True
     ahead[on_hull], behind[on_hull] = np.flatnonzero(on_hull), np.flatnonzero(on_hull)
-    while not (on_hull[ahead].all() and on_hull[behind].all()):  # pointer doubling
+    for _ in range(len(root).bit_length()):  # pointer doubling: the hull vertices either way
         ahead, behind = ahead[ahead], behind[behind]
     at = np.full(len(root), -1)
     at[order] = np.arange(len(order))
     first, last = at[behind], at[ahead]
-    lid = np.where((first + 1) % len(order) == last, first, last)  # either way round
+    k = len(order)
+    forward, backward = (first + 1) % k == last, (last + 1) % k == first
+    lid = np.where(forward, first, last)  # the ring runs either way round
+    # a pocket is moved only between two neighbouring hull vertices (a ring that is no
+    # simple loop around its section stays as it is)
+    deep &= on_hull[ahead] & on_hull[behind] & (forward | backward)
     moves = (source >= 0) & (np.nan_to_num(distance) > 0)
     moves[moves] = deep[local[source[moves]]]
     edges = np.full(model.num_vertices, -1)
