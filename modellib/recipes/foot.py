@@ -40,7 +40,8 @@ TIP_FACES = 4  # faces a toe's tip needs to be rounded: four around a vertex of 
 HEEL = 0.45  # the heel reaches behind the ankle ring by this share of the foot in front of it
 BALL = 0.6  # the ball ring's share of the foot from the ankle's front to the toe row, ...
 BALL_FRONT = 0.05  # ... and its front ring's share of it, made for two toes or more on an
-FRONT_FACES = 5  # ankle front of this many faces or more (narrow edge columns; `grow_foot`)
+FRONT_FACES = 5  # ankle front of this many faces or more (narrow edge columns), or ...
+SLANT = 4.0  # ... this many times as wide as the ball ring is long (a hoof; `grow_foot`)
 WING_BACK = 0.3  # a side cell's width at the back of the ball, against its toe-row width
 FLAT = 1e-6  # a sole flattened onto the ground keeps this share of its relief
 ARCH_CENTRE = 0.3  # the sole is lifted about this height (of the ankle's) above the ground
@@ -56,16 +57,15 @@ def toe_faces_bound(num_toes: int, threshold: int, end_faces: int) -> int:
     for ``num_toes`` toes of ``threshold`` faces on a ball end of ``end_faces`` faces.
 
     The heel is one ring of the ankle's back; the toe row adds, with two toes or more,
-    4 faces per side cell (at most 2 n - 1 of them), or with the ball's front ring
-    (`grow_foot`) one ring of the end (2 k + 2 faces) and 6 per side cell; a toe grown
+    the ball's front ring (`grow_foot` makes it for some of those feet): one ring of
+    the end (2 k + 2 faces) and 6 faces per side cell (at most 2 n - 1 of them); a toe grown
     from one cell ends with fewer than 2 t faces at its tip (refinement doubles them),
     the one grown from the ball's k faces with at most max(2 t, 6 k + 2) (two levels
     first), and every toe adds `TOE_RINGS` rings of its outline (4 edges, or 2 k + 2).
     """
     n, k, t = num_toes, end_faces, max(threshold, TIP_FACES)
     heel = 4 * k + 4
-    front = k >= FRONT_FACES
-    row = front * (2 * k + 2) + (4 + 2 * front) * (2 * n - 1) if n > 1 else 0
+    row = 2 * k + 2 + 6 * (2 * n - 1) if n > 1 else 0
     end = max(2 * t, 6 * k + 2) + TOE_RINGS * (2 * k + 2)
     toes = (n - 1) * (2 * t + TOE_RINGS * 4) + end
     return heel + row + toes + 16
@@ -230,12 +230,14 @@ def grow_foot(
     ``toe_length``: its back faces extrude backwards into the heel, `HEEL` of the foot
     in front of the ankle's top ring, and its front faces forwards into the midfoot, in
     one ring per ``step``, and the ball ring (`BALL` of the way), whose end is the toe
-    row. For ``num_toes`` > 1 toes on an ankle front of `FRONT_FACES` or more, the
-    ball ring is two rings, the front one `BALL_FRONT` of it: the toe row's side cells
-    narrow the ball's end, the second toe, towards the toe row, and a √2 smoothing
-    step moves each vertex there sideways by a share of its back edges' sideways run;
-    over a single long ring that carried the root corners of the toe past its edge
-    columns (narrow on an end of many faces), folding the sole.
+    row. For ``num_toes`` > 1 toes on an ankle front of `FRONT_FACES` or more, or
+    more than `SLANT` times as wide as the ball ring is long, the ball ring is two
+    rings, the front one `BALL_FRONT` of it: the toe row's side cells narrow the
+    ball's end, the second toe, towards the toe row, and a √2 smoothing step moves
+    each vertex there sideways by a share of its back edges' sideways run; over a
+    single ring that carried the root corners of the toe past its edge columns
+    (narrow on an end of many faces) or, on a ball ring much shorter than the end is
+    wide (a hoof's), past the gap beside it into the next toe, folding the sole.
 
     Raises `ParameterError` when the ankle is already too deep for that, or has no
     faces facing forwards or backwards (``leg`` names the leg in the message).
@@ -257,7 +259,8 @@ def grow_foot(
         )
     model.extrude(back, (0.0, 0.0, -HEEL * (forward + ahead)))
     ball, midfoot = BALL * forward, (1 - BALL) * forward
-    split = num_toes > 1 and front.num_faces >= FRONT_FACES
+    wide = np.ptp(np.array(front.bounding_box())[:, 0]) > SLANT * ball
+    split = num_toes > 1 and (front.num_faces >= FRONT_FACES or wide)
     caps = extrude_segment(model, front, (0, 0, midfoot), steps_for(midfoot, step, FOOT_RINGS - 1))
     if split:
         caps = model.extrude(caps, (0.0, 0.0, (1 - BALL_FRONT) * ball))

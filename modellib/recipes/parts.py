@@ -141,7 +141,10 @@ class LegSpec:
 
     def faces(self, ring: int, front: int, step: float | None) -> int:
         """Upper estimate of the faces `create_leg` adds to a footprint whose rings add
-        ``ring`` faces, with at most ``front`` faces across the ankle's front."""
+        ``ring`` faces, with at most ``front`` faces across the ankle's front (and at
+        most ``ring`` - 1: the heel grows from the ring's faces facing backwards,
+        `grow_foot` raises when there are none)."""
+        front = min(front, ring - 1)
         foot = (2 * front + 2) * steps_for(self.foot_length, step, FOOT_RINGS)
         toes = toe_faces_bound(self.num_toes, self.toe_threshold, front)
         return ring * sum(self.rings(step)) + foot + toes

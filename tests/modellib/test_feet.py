@@ -234,6 +234,23 @@ def test_a_narrow_hoof_grows_many_toes_from_its_steps_front_faces(num_toes, smoo
     test_every_toe_is_a_disk_of_threshold_faces_apart_from_the_others("quadruped", values)
 
 
+@pytest.mark.parametrize(
+    "values",
+    [
+        dict(num_toes=9, smooth_levels=1),
+        dict(num_toes=10, smooth_levels=1),
+        dict(num_toes=7, smooth_levels=0, body_width=0.24, leg_length=1.17),
+    ],
+)
+def test_a_hoof_grows_its_toes_clear_of_each_other_and_the_sole(values):
+    """A hoof's ball ring is several times shorter than its end is wide, so the end's
+    edges, converging to the second toe, run far sideways over it: over a single ring
+    a √2 smoothing step pulled the toe row's vertices past the gap into the big toe
+    (24 folded pairs at 9-10 toes), and a tall hoof's outer toes folded unsmoothed."""
+    test_feet_meet_nothing_and_share_no_position("quadruped", values)
+    test_every_toe_is_a_disk_of_threshold_faces_apart_from_the_others("quadruped", values)
+
+
 @pytest.mark.parametrize("num_toes", [4, 5])
 def test_the_second_toe_of_a_many_columned_ball_stays_clear_of_the_sole(num_toes):
     """A leg of many columns leaves the ball's end, narrowed to the second toe, with
