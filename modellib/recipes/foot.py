@@ -42,7 +42,8 @@ BALL = 0.6  # the ball ring's share of the foot from the ankle's front to the to
 BALL_FRONT = 0.05  # ... and its front ring's share of it, made for two toes or more on an
 FRONT_FACES = 5  # ankle front of this many faces or more (narrow edge columns), or ...
 SLANT = 4.0  # ... this many times as wide as the ball ring is long (a hoof; `grow_foot`)
-WING_BACK = 0.3  # a side cell's width at the back of the ball, against its toe-row width
+WING_BACK = 0.3  # a side cell's width at the back of the ball, against its toe-row width,
+WING_MOST = 0.22  # ... and all of a side's cells there at most this share of the end's width
 FLAT = 1e-6  # a sole flattened onto the ground keeps this share of its relief
 ARCH_CENTRE = 0.3  # the sole is lifted about this height (of the ankle's) above the ground
 FORWARD = np.array([0.0, 0.0, 1.0])
@@ -430,8 +431,10 @@ def toe_row(
     The ball ring's sides are extruded outwards, one step per cell of `toe_cells`
     (the big toe on the ``medial`` side, ±1 along x), to lengths that the top-view
     shaping brings to the cells' widths: each side's cells narrow to `WING_BACK`
-    at the ball's back, then the foot is scaled on either side of the ankle's
-    centre line to the `FOOT` widths, the ball's end to the second toe's width.
+    at the ball's back (all of them to at most `WING_MOST` of the end's width: many
+    toes' cells pinched the end there far inside the midfoot, a notch that folded
+    once smoothed), then the foot is scaled on either side of the ankle's centre
+    line to the `FOOT` widths, the ball's end to the second toe's width.
     ``ball_ring`` is the ball's end and ring from `_ball_ring`.
 
     Returns the toes' footprints, from the big toe: cells, and the ball's end.
@@ -452,17 +455,21 @@ def toe_row(
         for j, step in enumerate(made[sign][: len(wings[sign])])
     }
     ball, toe_row_z = frame.ends[3], frame.ends[4]
+    backs = {
+        sign: min(WING_BACK, WING_MOST * width / (scale * widths.sum())) if len(widths) else 0.0
+        for sign, widths in wings.items()
+    }
     for sign, widths in wings.items():
         if len(widths):  # each side's cells, narrowed towards the ball's back
             inner = centre + sign * width / 2
             wing = _union(foot, made[sign])
-            stations, factors = np.array([ball, toe_row_z]), np.array([WING_BACK * scale, 1.0])
+            stations, factors = np.array([ball, toe_row_z]), np.array([backs[sign] * scale, 1.0])
             _scale(model, wing, 0, 2, stations, factors, side=sign, centre=inner)
             wing.release()
     z = frame.at(FOOT.stations)
     for sign, widths in wings.items():
         factors = np.array(FOOT.sides, dtype=np.float64)
-        factors[-2] /= 1 + 2 * WING_BACK * scale * widths.sum() / width  # the cells' backs
+        factors[-2] /= 1 + 2 * backs[sign] * scale * widths.sum() / width  # the cells' backs
         factors[-1] = scale
         _scale(model, foot, 0, 2, z, factors, side=sign, centre=centre)
     # a step's front faces: copies along x of the ball's end's edges (its top face,

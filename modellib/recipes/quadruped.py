@@ -65,6 +65,7 @@ BACK_LINE = (0.86, 1.14, 0.86)  # front view: the back, across the width
 # the belly (polylines): at the torso's side, the legs' outer and inner edges, the middle
 BELLY_ACROSS = (0.8, 1.0, 1.0, 1.1, 1.0, 1.0, 0.8)  # front view, across the width
 BELLY_ALONG = (0.85, 1.0, 1.0, 1.12, 1.0, 1.0, 0.85)  # side view, from the rump to the chest
+BELLY_SLOPE = 0.5  # the belly's middle falls from the legs' edges at most this steeply
 CHEST = (0.8, 1.2, 0.8)  # side view: the chest, from the belly (first) up to the back
 RUMP = (0.8, 1.03, 1.0)  # side view: the rump falls away below the tail
 WAIST = (0.86, 1.14, 0.86)  # top view: from the rump to the chest
@@ -246,7 +247,10 @@ def body_curves(model: Model, torso: Selection, p: QuadrupedParams) -> None:
     away below the tail's root, so the hanging tail clears it (side view), and the
     waist narrows to the chest and the rump (top view); these move no footprint
     off its plane. Each curve's reach is a fraction of the torso's current extent
-    on its side, so it is the factor the proportional rule scales by.
+    on its side, so it is the factor the proportional rule scales by; the belly's
+    middle hangs at most `BELLY_SLOPE` of its run from the legs' edges below them (a
+    tall narrow torso's belly, a fraction of its height, fell so steeply beside the
+    legs that their thighs, rounded wider than their footprints, cut into it).
     """
     w, length = p.body_width, p.body_length
     (x_in, x_out), (z_in, z_out) = leg_span(p)
@@ -274,10 +278,18 @@ def body_curves(model: Model, torso: Selection, p: QuadrupedParams) -> None:
         lo, hi = torso.bounding_box()
         return np.array([lo[axis], c[axis], hi[axis]])
 
+    def belly(reach: tuple[float, ...], run: float) -> np.ndarray:
+        """The belly's ``reach`` with its middle at most `BELLY_SLOPE` × ``run`` below
+        the legs' footprints (reach 1)."""
+        drop = BELLY_SLOPE * run / (c[y] - torso.bounding_box()[0][y])
+        reach = np.array(reach)
+        reach[len(reach) // 2] = min(reach[len(reach) // 2], 1.0 + drop)
+        return reach
+
     across = np.array([-w / 2, -x_out, -x_in, 0.0, x_in, x_out, w / 2])
-    curve(x, y, -1.0, across, BELLY_ACROSS)
+    curve(x, y, -1.0, across, belly(BELLY_ACROSS, x_in))
     along = np.array([0.0, z_in, z_out, length / 2, length - z_out, length - z_in, length])
-    curve(z, y, -1.0, along + lo[2], BELLY_ALONG)
+    curve(z, y, -1.0, along + lo[2], belly(BELLY_ALONG, length / 2 - z_out))
     for sign in (1.0, -1.0):
         curve(y, x, sign, ends(y), FLANKS)
         curve(z, x, sign, ends(z), WAIST)

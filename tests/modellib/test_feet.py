@@ -261,6 +261,15 @@ def test_the_second_toe_of_a_many_columned_ball_stays_clear_of_the_sole(num_toes
     test_feet_meet_nothing_and_share_no_position("human", values)
 
 
+def test_many_toes_leave_the_ball_about_as_wide_as_the_midfoot():
+    """Each side's cells narrow towards the ball's back, and the ball's end is pinched
+    to leave them room there; nine toes' cells at `WING_BACK` of their width pinched a
+    long foot's end far inside the midfoot behind it, and that notch folded once
+    smoothed (6 pairs). Their backs share at most `WING_MOST` of the end's width."""
+    values = dict(num_toes=9, foot_length=1.3, toe_length=0.18, torso_cells=38, smooth_levels=1)
+    test_feet_meet_nothing_and_share_no_position("human", values)
+
+
 @pytest.mark.xfail(
     reason="known: at odd egg levels the legs grow from a staircase of diagonal cells and "
     "their rings are pleated (thick legs' shins fold before any foot grows), so some "

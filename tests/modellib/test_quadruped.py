@@ -194,3 +194,11 @@ def test_no_self_intersection_outside_the_feet_at_the_slider_ends(values):
 def test_faces_at_the_defaults_stay_modest(donkey):
     p = recipes.get("quadruped").params()
     assert donkey.num_faces <= recipes.get("quadruped").estimate_faces(p) <= 10_000
+
+
+def test_short_legs_under_a_tall_narrow_torso_stay_clear_of_its_belly():
+    """The belly hangs a fraction of the torso's height between the legs; under a tall,
+    narrow torso that fell so steeply beside short legs that their thighs, rounded wider
+    than their footprints, cut into it (`BELLY_SLOPE` caps the fall)."""
+    values = dict(body_height=0.87, body_width=0.25, leg_length=0.32, smooth_levels=0)
+    assert len(recipes.build("quadruped", **values).self_intersections()) == 0  # 19 before
