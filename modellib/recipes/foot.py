@@ -476,8 +476,9 @@ def toe_row(
     # falling with the instep over a short ball ring, may face forwards too)
     row = _union(foot, list(cells_at.values()))
     copies = _copies(model, np.concatenate(edges), row.vertex_indices(), [1, 2])
-    front = np.logical_and.reduceat(copies[model.corners], model.offsets[:-1])
-    front &= row.face_mask() & ~end.face_mask()
+    fronts = _faces_where(model, row, copies)
+    front = fronts.face_mask() & ~end.face_mask()
+    fronts.release()
     toes = [cells_at[2 * i] for i in range(num_toes)]
     toes = [toe if toe is end else foot.where(toe.face_mask() & front) for toe in toes]
     _flatten_row(model, row.where(front | end.face_mask()))
