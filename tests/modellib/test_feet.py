@@ -234,6 +234,23 @@ def test_a_narrow_hoof_grows_many_toes_from_its_steps_front_faces(num_toes, smoo
     test_every_toe_is_a_disk_of_threshold_faces_apart_from_the_others("quadruped", values)
 
 
+@pytest.mark.parametrize(
+    "values",
+    [
+        dict(num_toes=9, smooth_levels=1),
+        dict(num_toes=10, smooth_levels=1),
+        dict(num_toes=7, smooth_levels=0, body_width=0.24, leg_length=1.17),
+    ],
+)
+def test_a_hoof_grows_its_toes_clear_of_each_other_and_the_sole(values):
+    """A hoof's ball ring is several times shorter than its end is wide, so the end's
+    edges, converging to the second toe, run far sideways over it: over a single ring
+    a √2 smoothing step pulled the toe row's vertices past the gap into the big toe
+    (24 folded pairs at 9-10 toes), and a tall hoof's outer toes folded unsmoothed."""
+    test_feet_meet_nothing_and_share_no_position("quadruped", values)
+    test_every_toe_is_a_disk_of_threshold_faces_apart_from_the_others("quadruped", values)
+
+
 @pytest.mark.parametrize("num_toes", [4, 5])
 def test_the_second_toe_of_a_many_columned_ball_stays_clear_of_the_sole(num_toes):
     """A leg of many columns leaves the ball's end, narrowed to the second toe, with
@@ -241,6 +258,15 @@ def test_the_second_toe_of_a_many_columned_ball_stays_clear_of_the_sole(num_toes
     ball's back, sideways along the ball's edges, and over a single long ball ring that
     carried them past those columns (the sole folded under the toe's root)."""
     values = dict(torso_cells=36, num_toes=num_toes, smooth_levels=1)
+    test_feet_meet_nothing_and_share_no_position("human", values)
+
+
+def test_many_toes_leave_the_ball_about_as_wide_as_the_midfoot():
+    """Each side's cells narrow towards the ball's back, and the ball's end is pinched
+    to leave them room there; nine toes' cells at `WING_BACK` of their width pinched a
+    long foot's end far inside the midfoot behind it, and that notch folded once
+    smoothed (6 pairs). Their backs share at most `WING_MOST` of the end's width."""
+    values = dict(num_toes=9, foot_length=1.3, toe_length=0.18, torso_cells=38, smooth_levels=1)
     test_feet_meet_nothing_and_share_no_position("human", values)
 
 
