@@ -25,6 +25,7 @@ from .parts import (
     ankle_depth,
     create_arm,
     create_leg,
+    grid_patch,
     select_at_least,
 )
 from .registry import RecipeParams, describe, param, register
@@ -34,9 +35,18 @@ EGG_CELLS = (1, 1, 1)  # a cube rounds into an ovoid; the spec's 2×3×2 stays a
 ARM_SPLIT = (0.42, 0.36, 0.22)  # upper arm, forearm, hand: fractions of the arm length
 LEG_SPLIT = (0.5, 0.42, 0.08)  # thigh, shin, ankle: fractions of the leg length
 MIN_FOOT = 0.02  # metres the foot must reach in front of the ankle before its toes
-# a thigh is at most this fraction of the egg's width: the legs' footprints sit 0.46 of it
-# apart, and thighs wider than 0.55 of it met (drawn at egg widths 0.2 and 0.45)
+# a leg's footprint centres this fraction of the egg's base width from the middle, and at
+# least LEG_CLEAR of the thigh's width, so the upper thighs (0.94 of it wide, LEG) keep
+# apart: they met at 0.23 of the base alone (a thigh 0.47 of a deep egg's width)
+LEG_APART = 0.23
+LEG_CLEAR = 0.55
+# a thigh is at most this fraction of the egg's width: two such upper thighs, LEG_CLEAR
+# apart, span the egg's whole width
 LEGS_SPAN = 0.5
+# a leg's footprint spans at least this share of its thigh's width in x: the root band
+# flares the thigh out from it, and over a small one on the egg's curved bottom (thick
+# legs, fine levels) that flare ran into the egg around it
+LEG_ROOT = 0.5
 # an arm is at most this fraction of the egg's height: its deltoid, 1.3 times as thick,
 # spans the egg's side, and on a tapered egg the side below it bulges out into the arm
 # (drawn: 0.17 m arms on an egg 0.25 m high, tapered by 0.43)
@@ -176,9 +186,11 @@ def egg_and_footprints(p: EggParams) -> tuple[Model, dict, dict, float]:
     """The egg and the limb footprints on it: ``(model, arms, legs, step)``.
 
     Arms grow from sideways faces at 40–60 % of the egg's middle band in y and as many
-    metres about its middle in z,
-    legs from downward faces on either side of the bottom, each footprint widened
-    until it holds ``min_faces`` faces; ``step`` is the ring length, about one egg face.
+    metres about its middle in z, the footprint widened until it holds ``min_faces``
+    faces; legs from a square of grid cells (`grid_patch`) on either side of the
+    bottom, `LEG_APART` of its width or `LEG_CLEAR` of the thigh's from the middle,
+    holding ``min_faces`` faces and `LEG_ROOT` of the thigh's width; ``step`` is the
+    ring length, about one egg face.
     """
     model = create_egg(p, bottom=p.leg_length)
     egg = model.selection("egg")
@@ -194,10 +206,12 @@ def egg_and_footprints(p: EggParams) -> tuple[Model, dict, dict, float]:
                                   facing=((out, 0.0, 0.0), ARM_FACING), growth=ARM_GROWTH)
             for side, out in (("left", 1.0), ("right", -1.0))}  # fmt: skip
     base = egg.select(y=(0.0, 0.2))
-    down = ((0.0, -1.0, 0.0), 0.5)
-    # at most 30 % wide, so the two footprints never meet at the centre line
-    legs = {side: select_at_least(base, n, x=x, z=(0.42, 0.58), facing=down, max_width=0.3)
-            for side, x in (("left", (0.66, 0.8)), ("right", (0.2, 0.34)))}  # fmt: skip
+    lo, hi = base.bounding_box()
+    apart = max(LEG_APART * (hi[0] - lo[0]), LEG_CLEAR * p.leg_thickness)
+    middle = (lo + hi) / 2
+    legs = {side: grid_patch(base, middle + (out * apart, 0.0, 0.0), n,
+                             width=LEG_ROOT * p.leg_thickness)
+            for side, out in (("left", 1.0), ("right", -1.0))}  # fmt: skip
     return model, arms, legs, p.egg_height / 2 ** (p.levels / 2)
 
 

@@ -26,7 +26,7 @@ from .face import FaceSpec, create_face
 from .foot import FOOT_RINGS, foot_curves, foot_model, grow_foot, toe_faces_bound
 from .hand import FINGER_SHARE, HandSpec, create_hands
 from .outlines import ARM, HEAD, LEG, NECK, Mark
-from .shaping import flatten, profile, round_mirrored, round_sections, stations
+from .shaping import flatten, profile, round_mirrored, round_sections, square_diamond, stations
 
 # Fewest extrusion rings per segment, so every outline has rings to act on.
 HEAD_RINGS = (2, 4)  # neck, head
@@ -195,6 +195,35 @@ def select_at_least(
                 f"min_faces: fewer than {min_faces} faces even in slabs {ratios}"
             )
         ratios = {k: None if r is None else _widen(r, growth) for k, r in ratios.items()}
+
+
+def grid_patch(
+    parent: Selection, point: Sequence[float], min_faces: int, width: float = 0.0
+) -> Selection:
+    """``parent``'s faces within k vertex rings of its vertex nearest ``point`` (3,) in x
+    and z, for the least k at which they hold ``min_faces`` and span ``width`` metres in x.
+
+    On a quad grid that is a square of 2k × 2k cells bounded by grid lines at every
+    level of detail: a box of ratios cuts the grid that odd √2 levels turn by 45° into
+    a saw-tooth, and a saw-toothed root ring pleats its limb once rounded.
+    Raises `EmptySelectionError` when the rings take in all of ``parent`` first.
+    """
+    model = parent.model
+    inside = parent.face_mask()
+    ids = parent.vertex_indices()
+    gap = model.vertices[ids][:, [0, 2]] - np.asarray(point, dtype=np.float64)[[0, 2]]
+    near = np.zeros(model.num_vertices, dtype=bool)
+    near[ids[np.argmin(np.einsum("ij,ij->i", gap, gap))]] = True
+    count = 0
+    while True:
+        touching = inside & np.logical_or.reduceat(near[model.corners], model.offsets[:-1])
+        near[model.corners[np.repeat(touching, model.face_sizes)]] = True
+        held = int(np.count_nonzero(touching))
+        if held >= min_faces and np.ptp(model.vertices[near, 0]) >= width:
+            return parent.where(touching)
+        if held == count:
+            raise EmptySelectionError(f"min_faces: fewer than {min_faces} faces in {parent}")
+        count = held
 
 
 def _widen(r: tuple[float, float], growth: float) -> tuple[float, float]:
@@ -430,13 +459,15 @@ def grow_leg(
     model: Model, footprint: Selection, leg: LegSpec, *, step: float | None, name: str, prefix: str
 ) -> Selection:
     """Thigh (named ``name``), shin and ankle ring (``{prefix}foot``) extruded down, with
-    rings at the outline's stations; the thigh and shin are rounded."""
+    rings at the outline's stations; the thigh and shin are rounded, and an ankle ring
+    of a diamond's section (`square_diamond`) squared."""
     names = (name, prefix + "shin", prefix + "foot")
     limb = grow_limb(model, footprint, DOWN, names, leg.ring_lengths(step))
     foot = model.selection(names[2])
     above_ankle = limb - foot
     blend = leg.ring_lengths(step)[0][0]  # the root band's ring
     round_sections(model, off(above_ankle, foot), limb, DOWN, blend=blend)
+    square_diamond(model, foot, DOWN)
     return limb
 
 

@@ -151,6 +151,9 @@ def off_root(model: Model, part: Selection) -> Selection:
 SECTION_POINTS = 17  # samples of a section curve (a polyline: degree-1 B-spline)
 DISC_KINK = 2**-0.5  # the second pass's curve turns flat here (see `disc_factors`)
 MIN_REACH = 0.2  # of the half-extent: the least reach of a section across its centre
+# a diamond (a footprint on the grid that odd √2 levels turn by 45°) rounded square to
+# the axes keeps its corners: a leg's ankle keeps a pointed front, where the toes fold
+TURN_GAIN = 0.25  # sections that their turn (`diagonal_turn`) covers this much better turn
 
 
 def disc_factors(q: np.ndarray, weight: float) -> tuple[np.ndarray, np.ndarray]:
@@ -255,10 +258,18 @@ def round_mirrored(
     model: Model,
     limbs: Sequence[tuple[Selection, Selection, Sequence[float]]],
     blend: float,
+    *,
+    turned: bool = False,
 ) -> None:
     """`round_sections` of several limbs at once: ``(part, limb, axis)`` triples whose
     sections share one box across the axis (mirror images, such as the two arms,
-    whose axes are ±x), so that each shaping call shapes them all."""
+    whose axes are ±x), so that each shaping call shapes them all.
+
+    A section that its diagonal turn (`diagonal_turn`) covers `TURN_GAIN` better is
+    turned, rounded as ``turned`` (without the first pass's stretch of each line to
+    the box, for a section that does not reach it: the turn brought the diamond's
+    sides there, and a corner the parent's curve cut off would stretch the lines
+    beside it past the box) and turned back."""
     a = int(np.argmax(np.abs(np.asarray(limbs[0][2], dtype=np.float64))))
     distance = np.full(model.num_vertices, np.nan)
     part = limbs[0][0]
@@ -275,13 +286,22 @@ def round_mirrored(
     centre[a] = 0.0  # curves are swept along the axis: any position will do
     ring = model.vertices[root]
     ring = ring[ConvexHull(ring[:, [i for i in range(3) if i != a]]).vertices]  # in order
+    turn = None if turned else diagonal_turn(ring, a, centre, half)
+    if turn is not None:
+        model.transform(turn, part)
+        round_mirrored(model, limbs, blend, turned=True)
+        model.transform(np.linalg.inv(turn), part)
+        if part is not limbs[0][0]:
+            part.release()
+        return
     m, o = _first_axis(ring, a, centre, half)
     q = np.union1d(np.linspace(-1.0, 1.0, SECTION_POINTS), (-DISC_KINK, DISC_KINK))
     lows, highs = section_extents(ring[:, [m, o]], centre[o] + q * half[o])
     # (a footprint on a curved parent may not reach far across its box's centre line
     # on every line: stretch such lines at most 1/MIN_REACH times)
     reach = {1.0: highs - centre[m], -1.0: centre[m] - lows}
-    stretch = {k: half[m] / np.maximum(r, MIN_REACH * half[m]) for k, r in reach.items()}
+    stretch = {k: 1.0 if turned else half[m] / np.maximum(r, MIN_REACH * half[m])
+               for k, r in reach.items()}  # fmt: skip
     slabs = _slabs(model, part, np.clip(distance / blend, 0.0, 1.0))
     for step, (moved, across) in enumerate(((m, o), (o, m))):
         previous = {1.0: np.ones_like(q), -1.0: np.ones_like(q)}
@@ -309,6 +329,51 @@ def _first_axis(root: np.ndarray, a: int, centre: np.ndarray, half: np.ndarray) 
         if best is None or cover > best[0] + 1e-9:
             best = (cover, m, o)
     return best[1], best[2]
+
+
+def _cover(root: np.ndarray, a: int, centre: np.ndarray, half: np.ndarray) -> float:
+    """The mean share of the box's m-extent over which lines of constant o cross the
+    section (``root``, as in `_first_axis`), on the better cross axes: 1 for the box
+    ``centre ± half``, 4/9 for the diamond inscribed in it."""
+    cross = [k for k in range(3) if k != a]
+    best = 0.0
+    for m, o in (cross, cross[::-1]):
+        lows, highs = section_extents(root[:, [m, o]], centre[o] + np.linspace(-1, 1, 9) * half[o])
+        best = max(best, float(np.mean(highs - lows)) / (2 * half[m]))
+    return best
+
+
+def diagonal_turn(
+    ring: np.ndarray, a: int, centre: np.ndarray, half: np.ndarray
+) -> np.ndarray | None:
+    """(4, 4) the affine map across axis ``a`` that takes the diamond inscribed in the
+    box ``centre ± half`` onto that box (its sides onto the box's; positive
+    determinant; the axis coordinate kept exactly), when it covers the section
+    (``ring``: its hull, in order; `_cover`) `TURN_GAIN` better than the box does;
+    else None. On the -x side it is the mirror image of the +x side's, so that mirror
+    images across x = 0 (the two legs) come out as mirror images."""
+    i, j = (k for k in range(3) if k != a)
+    turn = np.eye(4)
+    flip = -1.0 if a != 0 and centre[0] < 0 else 1.0
+    turn[i, j], turn[j, i] = flip * half[i] / half[j], -flip * half[j] / half[i]
+    turn[:3, 3] = centre - turn[:3, :3] @ centre
+    turned = ring @ turn[:3, :3].T + turn[:3, 3]
+    lo, hi = turned.min(axis=0), turned.max(axis=0)
+    gain = _cover(turned, a, (lo + hi) / 2, (hi - lo) / 2) - _cover(ring, a, centre, half)
+    return turn if gain > TURN_GAIN else None
+
+
+def square_diamond(model: Model, part: Selection, axis: Sequence[float]) -> None:
+    """Turn ``part``, a prism along ``axis``, onto its section's box when that section
+    is a diamond (`diagonal_turn`): a leg's ankle ring keeps its footprint's section
+    for the foot, which grows from its front, a corner on a diamond."""
+    a = int(np.argmax(np.abs(np.asarray(axis, dtype=np.float64))))
+    lo, hi = part.bounding_box()
+    points = model.vertices[part.vertex_indices()]
+    ring = points[ConvexHull(points[:, [k for k in range(3) if k != a]]).vertices]
+    turn = diagonal_turn(ring, a, (lo + hi) / 2, (hi - lo) / 2)
+    if turn is not None:
+        model.transform(turn, part)
 
 
 def _slabs(model: Model, part: Selection, weight: np.ndarray) -> list[tuple[Selection, float]]:

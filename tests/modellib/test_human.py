@@ -15,12 +15,15 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
 from scipy.spatial import cKDTree
-from solids import check_parts
+from solids import check_no_self_intersection, check_parts
 
 from modellib import Model, recipes
 from modellib.errors import EmptySelectionError, ParameterError
+from modellib.recipes import egg
+from modellib.recipes.blocks import ring_faces
+from modellib.recipes.outlines import LEG
 from modellib.recipes.parts import LegSpec, create_leg, select_at_least
-from modellib.recipes.shaping import profile
+from modellib.recipes.shaping import profile, square_diamond
 from modellib.recipes.torso import create_torso, torso_grid
 
 FAST = settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -227,6 +230,45 @@ def test_drawn_egg_humans_are_symmetric_solids(taper, levels, num_toes, smooth_l
     assert_one_closed_solid(model)
     check_parts(model)
     assert mirror_error(model) < 1e-9
+
+
+@pytest.mark.parametrize("levels", [8, 9, 10, 11])
+@pytest.mark.parametrize("thickness", [0.04, 0.09, 0.2])
+def test_egg_legs_grow_from_squares_of_grid_cells_clear_of_each_other(levels, thickness):
+    """At every level, odd ones (whose grid √2 turned by 45°) included, a leg's footprint
+    is a square of 2k × 2k cells, bounded by 8k grid edges (a box of ratios cut the
+    diagonal grid into a saw-tooth, whose rings pleated), and the upper thighs clear."""
+    p = recipes.get("egg_human").params({"levels": levels, "leg_thickness": thickness})
+    _, _, legs, _ = egg.egg_and_footprints(p)
+    centres = []
+    for footprint in legs.values():
+        cells = int(np.sqrt(footprint.num_faces))
+        assert cells**2 == footprint.num_faces and cells % 2 == 0
+        assert ring_faces(footprint) == 4 * cells
+        assert footprint.num_faces >= p.min_faces
+        lo, hi = footprint.bounding_box()
+        assert hi[0] - lo[0] >= egg.LEG_ROOT * thickness
+        centres.append((lo[0] + hi[0]) / 2)
+    assert abs(centres[0] - centres[1]) > max(LEG.sides[1:]) * thickness
+
+
+@pytest.mark.parametrize("levels", [9, 11])
+def test_odd_level_egg_humans_do_not_intersect_themselves(levels):
+    """Legs from diamonds of cells: rounded turned, so their ankles' fronts are flat."""
+    check_no_self_intersection(recipes.build("egg_human", levels=levels))
+
+
+def test_a_diamond_prism_is_squared_and_a_box_prism_kept():
+    box = Model.box((0.2, 1.0, 0.1), cells=(4, 2, 4))
+    before = box.vertices.copy()
+    square_diamond(box, box.select(), (0.0, -1.0, 0.0))
+    assert np.array_equal(box.vertices, before)
+    turn = np.eye(4)
+    turn[[0, 0, 2, 2], [0, 2, 0, 2]] = 0.5, 1.0, -0.25, 0.5  # the box onto its diamond
+    box.transform(turn)
+    square_diamond(box, box.select(), (0.0, -1.0, 0.0))
+    # back on the box: the grid's positions again (turned a quarter within it)
+    assert {tuple(v) for v in np.round(box.vertices, 9)} == {tuple(v) for v in np.round(before, 9)}
 
 
 # ---- the torso (Algorithm 2) --------------------------------------------------------------
