@@ -482,9 +482,7 @@ def _refine(
 _COEFFICIENTS = types.Array(types.float64, 2, "C", readonly=True)
 
 
-@grouping.kernel(
-    types.float64[::1](_COEFFICIENTS, _LINE, grouping.INDEX, _LINE, types.float64)
-)
+@grouping.kernel(types.float64[::1](_COEFFICIENTS, _LINE, grouping.INDEX, _LINE, types.float64))
 def _crossing_parameters(coef, ch, seg, height, goal):  # pragma: no cover - compiled
     """t in [0, 1] where the polynomial of segment ``seg`` (N,) reaches ``height`` (N,).
 
