@@ -89,16 +89,16 @@ class FootFrame:
     height: float
 
     @classmethod
-    def of(cls, model: Model, foot: Selection, ring: np.ndarray | None = None) -> FootFrame:
+    def of(cls, model: Model, foot: Selection, ring: np.ndarray) -> FootFrame:
         """The frame of ``foot`` as grown by `grow_foot` (before its toes); ``ring`` (F,)
-        is the ball ring's mask from `_ball_ring`, when known."""
+        is the ball ring's mask from `_ball_ring`."""
         lo, hi = foot.bounding_box()
         joint = model.vertices[_joint(model, foot)]
         if len(joint):
             back, front, top = joint[:, 2].min(), joint[:, 2].max(), joint[:, 1].min()
         else:  # a foot on its own: no ankle
             back, front, top = lo[2], lo[2], hi[1]
-        ring = np.repeat(_ball_ring(model, foot)[1] if ring is None else ring, model.face_sizes)
+        ring = np.repeat(ring, model.face_sizes)
         ball = model.vertices[model.corners[ring], 2].min() if ring.any() else front
         ends = np.maximum.accumulate([lo[2], back, front, ball, hi[2]])  # a short foot's
         return cls(ends, float(lo[1]), top - lo[1])  # ankle front reaches past its ball
@@ -300,8 +300,9 @@ def _scale(
     shape_side(model, part, curve, projection, AXIS[axis], side=side * AXIS[axis], centre=centre)
 
 
-def foot_curves(model: Model, foot: Selection) -> None:
-    """Shape ``foot`` to the side view of the `FOOT` outline.
+def foot_curves(model: Model, foot: Selection) -> tuple[Selection, np.ndarray]:
+    """Shape ``foot`` to the side view of the `FOOT` outline; returns its ball's end and
+    ring (`_ball_ring`), told before the instep falls.
 
     A leg grown from a curved footprint (the egg's) ends in a tilted ankle ring, and the
     heel and the midfoot copy it: first the sole is flattened onto the ground and the
@@ -317,6 +318,7 @@ def foot_curves(model: Model, foot: Selection) -> None:
     # the sole onto its lifted line: factors about a line ARCH_CENTRE above the ground
     lift = 1.0 - np.asarray(FOOT.sole) / ARCH_CENTRE
     _scale(model, foot, 1, 2, z, lift, side=-1.0, centre=frame.sole + ARCH_CENTRE * frame.height)
+    return end, ring
 
 
 def _copies(model: Model, of: np.ndarray, ids: np.ndarray, axes: Sequence[int]) -> np.ndarray:
@@ -574,6 +576,7 @@ def foot_model(
     prefix: str,
     medial: float | None = None,
     max_refinements: int = 16,
+    ball_ring: tuple[Selection, np.ndarray] | None = None,
 ) -> list[Selection]:
     """Algorithm 4 (FootModel): toes on the front of ``foot``, refined until each is valid.
 
@@ -581,7 +584,11 @@ def foot_model(
     the big toe on the ``medial`` side (-1: -x, +1: +x, None: -x), a gap cell between
     every two. The toe cells are flat-subdivided until every toe holds ``threshold``
     faces (`refine_toes`), then extruded +z by ``toe_length`` in `TOE_RINGS` rings,
-    named ``{prefix}toe_{i}`` and shaped (`toe_curves`).
+    named ``{prefix}toe_{i}`` and shaped (`toe_curves`). ``ball_ring`` is the ball's
+    end and ring as `foot_curves` told them, before the instep fell (over a tall hoof's
+    short ball the midfoot's and the ball's tops then face forwards, and `_ball_ring`
+    would take them into the end, up to the ankle's front); None: told now (a foot of
+    its own, unshaped).
 
     Returns
     -------
@@ -589,7 +596,7 @@ def foot_model(
     """
     _count(num_toes, "num_toes")
     _count(threshold, "toe_threshold")
-    ball_ring = _ball_ring(model, foot)
+    ball_ring = _ball_ring(model, foot) if ball_ring is None else ball_ring
     frame = FootFrame.of(model, foot, ball_ring[1])
     lo, hi = ball_ring[0].bounding_box()
     cells = toe_cells(num_toes, FOOT.sides[-1] * (hi[0] - lo[0]))[0]

@@ -553,7 +553,7 @@ def create_leg(
     grow_foot(
         model, foot, leg.foot_length, leg.toe_length, num_toes=leg.num_toes, step=step, leg=name
     )
-    foot_curves(model, foot)
+    ball_ring = foot_curves(model, foot)
     medial = None if side is None else (-1.0 if side == "left" else 1.0)
     foot_model(
         model,
@@ -564,5 +564,6 @@ def create_leg(
         prefix=p,
         medial=medial,
         max_refinements=max_refinements,
+        ball_ring=ball_ring,
     )
     return limb

@@ -251,6 +251,27 @@ def test_a_hoof_grows_its_toes_clear_of_each_other_and_the_sole(values):
     test_every_toe_is_a_disk_of_threshold_faces_apart_from_the_others("quadruped", values)
 
 
+@pytest.mark.parametrize(
+    "values",
+    [
+        dict(body_width=0.25, leg_length=1.1, num_toes=10, smooth_levels=0),
+        dict(body_width=0.31, leg_length=1.19, num_toes=8, smooth_levels=1),
+    ],
+)
+def test_a_tall_hoof_grows_its_toes_from_the_toe_row_under_the_instep(values):
+    """A tall hoof's instep falls so steeply over its short midfoot and ball that their
+    top faces face forwards: told after that fall, the ball's end took them in and ran
+    up the hoof's front to the shin, its top at the ankle's front, and the top view
+    (by z) fanned its outer toe cells into a zig-zag that folded (56 and 104 pairs).
+    The end is the toe row told before the fall: the toes stand no higher than it."""
+    test_feet_meet_nothing_and_share_no_position("quadruped", values)
+    model = recipes.build("quadruped", values)
+    for foot, toes in feet_and_toes(model).items():
+        lo, hi = model.selection(foot).bounding_box()
+        tops = [model.selection(toe).bounding_box()[1][1] for toe in toes]
+        assert max(tops) < lo[1] + 0.5 * (hi[1] - lo[1]), (foot, max(tops), lo[1], hi[1])
+
+
 @pytest.mark.parametrize("num_toes", [4, 5])
 def test_the_second_toe_of_a_many_columned_ball_stays_clear_of_the_sole(num_toes):
     """A leg of many columns leaves the ball's end, narrowed to the second toe, with
