@@ -28,7 +28,7 @@ from ..model import Model
 from ..selection import Selection
 from .blocks import extrude_segment, steps_for
 from .outlines import FOOT, TOES
-from .shaping import AXIS, shape_side
+from .shaping import AXIS, flatten, shape_side
 
 FOOT_RINGS = 2  # fewest rings from the ankle's front to the toe row: the midfoot and the ball
 # (the ball's front ring, when `grow_foot` makes one, `toe_faces_bound` counts with the row)
@@ -483,19 +483,13 @@ def toe_row(
     fronts.release()
     toes = [cells_at[2 * i] for i in range(num_toes)]
     toes = [toe if toe is end else foot.where(toe.face_mask() & front) for toe in toes]
-    _flatten_row(model, row.where(front | end.face_mask()))
+    cells = row.where(front | end.face_mask())
+    lo, hi = cells.bounding_box()
+    if hi[2] - lo[2] > 1e-9 * (hi[0] - lo[0]):  # every toe grows from one z (an ankle
+        flatten(model, cells, AXIS[2])  # ring's front copied forward may lean)
+    cells.release()
     row.release()
     return toes
-
-
-def _flatten_row(model: Model, row: Selection) -> None:
-    """Put the toe ``row`` onto the plane of its frontmost point, so that every toe grows
-    from one z (an ankle ring's front copied forward may lean)."""
-    lo, hi = row.bounding_box()
-    if hi[2] - lo[2] > 1e-9 * (hi[0] - lo[0]):
-        line = BSpline([(lo[0] - 1.0, 0.0, hi[2]), (hi[0] + 1.0, 0.0, hi[2])], degree=1)
-        model.shape_to_curve(row, line, AXIS[1], AXIS[2], vertices="facing", side=AXIS[2])
-    row.release()
 
 
 def refine_toes(
