@@ -48,6 +48,12 @@ SIDES = ("left", "right")
 ROOT_BAND = 0.025  # metres
 MIN_RING = 0.002  # metres: stations closer than this share a ring
 SPLIT_SLACK = 0.3  # a gap between stations splits into rings once 1.3 steps long
+# The band above the ankle ring runs from the rounded shin to the ankle's box section,
+# whose corners stand at most (1 - √½) of its half-diagonal outside the ellipse: the
+# band is long enough that they rise at most ANKLE_SLOPE of its length (a big ankle's
+# rose 0.7 over the root band's length, a ledge that folded against the heel's top
+# once smoothed)
+ANKLE_SLOPE = 0.5
 DOWN = (0.0, -1.0, 0.0)
 UP = (0.0, 1.0, 0.0)
 
@@ -135,13 +141,26 @@ class LegSpec:
             if not (math.isfinite(value) and value > 0):
                 raise ParameterError(name, f"must be a positive length, got {value!r}")
 
-    def ring_lengths(self, step: float | None) -> list[np.ndarray]:
-        """The thigh's, shin's and ankle's rings (`ring_lengths`; the ankle has one)."""
+    def ring_lengths(self, step: float | None, width: float | None = None) -> list[np.ndarray]:
+        """The thigh's, shin's and ankle's rings (`ring_lengths`; the ankle has one) under
+        a footprint ``width`` wide, for a leg of no `thickness` (neither: the shortest
+        band above the ankle, so no fewer rings than any width gives)."""
         # a band above the ankle too: the ankle's ring keeps the footprint's section
         # (the foot grows from its front), the shin is round down to the band
-        marks = (*LEG.stations, (1, 1 - root_band(self.shin) / self.shin))
-        rings = ring_lengths((self.thigh, self.shin), marks, step, LEG_RINGS[:2])
+        band = self.ankle_band(width if self.thickness is None else self.thickness)
+        marks = (*LEG.stations, (1, 1 - band / self.shin))
+        rings = ring_lengths((self.thigh, self.shin), marks, step, LEG_RINGS[:2], band)
         return [*rings, np.array([self.ankle])]
+
+    def ankle_band(self, width: float | None) -> float:
+        """Length of the shin's band above the ankle ring for a thigh ``width`` wide:
+        the root band's (`root_band`), longer when the ankle's box corners would rise
+        more than `ANKLE_SLOPE` over it, at most a quarter of the shin."""
+        if width is None:
+            return root_band(self.shin)
+        half = 0.5 * width * math.hypot(LEG.sides[-2], max(LEG.front[-2], LEG.back[-2]))
+        corner = (1 - math.sqrt(0.5)) * half
+        return min(max(ROOT_BAND, corner / ANKLE_SLOPE), 0.25 * self.shin)
 
     def rings(self, step: float | None) -> tuple[int, ...]:
         """Extrusion rings of the thigh, the shin and the ankle (always one)."""
@@ -267,13 +286,14 @@ def ring_lengths(
     marks: Sequence[Mark],
     step: float | None,
     minima: Sequence[int],
+    band: float | None = None,
 ) -> list[np.ndarray]:
     """Lengths of the extrusion rings of a limb's segments, (r_i,) per segment.
 
     The rings break at every outline station (``marks``) and at the root band, so
     each landmark (knee, calf, elbow, deltoid, ...) is sampled by a ring at every
     level of detail; between breaks, rings of about ``step`` (None: one per interval).
-    Segment i gets at least ``minima[i]`` rings.
+    Segment i gets at least ``minima[i]`` rings; a gap ``band`` long is one ring too.
     """
     out = []
     for i, length in enumerate(lengths):
@@ -289,7 +309,8 @@ def ring_lengths(
         rings = np.maximum(1, np.ceil(gaps / reach - SPLIT_SLACK)).astype(int)
         # a band (the root's, the ankle's: `root_band` of its segment) is one ring at every
         # level of detail; other short gaps keep their rings (a small hand's palm its three)
-        rings[np.isclose(gaps, root_band(length), rtol=1e-9, atol=0.0)] = 1
+        bands = [root_band(length)] if band is None else [root_band(length), band]
+        rings[np.isclose(gaps[:, None], bands, rtol=1e-9, atol=0.0).any(axis=1)] = 1
         out.append(np.repeat(gaps / rings, rings))
     return out
 
@@ -485,10 +506,12 @@ def grow_leg(
     rings at the outline's stations; the thigh and shin are rounded, and an ankle ring
     of a diamond's section (`square_diamond`) squared."""
     names = (name, prefix + "shin", prefix + "foot")
-    limb = grow_limb(model, footprint, DOWN, names, leg.ring_lengths(step))
+    lo, hi = footprint.bounding_box()
+    rings = leg.ring_lengths(step, hi[0] - lo[0])
+    limb = grow_limb(model, footprint, DOWN, names, rings)
     foot = model.selection(names[2])
     above_ankle = limb - foot
-    blend = leg.ring_lengths(step)[0][0]  # the root band's ring
+    blend = rings[0][0]  # the root band's ring
     round_sections(model, off(above_ankle, foot), limb, DOWN, blend=blend)
     square_diamond(model, foot, DOWN)
     return limb

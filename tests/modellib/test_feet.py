@@ -291,6 +291,20 @@ def test_many_toes_leave_the_ball_about_as_wide_as_the_midfoot():
     test_feet_meet_nothing_and_share_no_position("human", values)
 
 
+def test_a_big_ankle_rises_gently_into_the_rounded_shin():
+    """The ankle ring keeps its footprint's box section, the shin above is rounded: the
+    box's corners stand outside it, and over a fixed 25 mm band those of a tall, wide
+    figure rose 0.7 of its length, a ledge that folded against the heel's top once
+    smoothed (8 pairs). The band lengthens with the ankle (`ANKLE_SLOPE`)."""
+    values = dict(
+        height=2.214, heads_tall=6.287, leg_ratio=0.528, knee_ratio=0.546, torso_width=1.884,
+        torso_depth=0.804, foot_length=1.397, foot_height=0.297, num_toes=2, toe_length=0.262,
+        waist=0.928, hips=0.678, belly=0.198, buttocks=0.246, torso_cells=44, smooth_levels=1,
+        smoothness=0.948,
+    )  # fmt: skip
+    test_feet_meet_nothing_and_share_no_position("human", values)
+
+
 @pytest.mark.xfail(
     reason="known: at odd egg levels the legs grow from a staircase of diagonal cells and "
     "their rings are pleated (thick legs' shins fold before any foot grows), so some "
