@@ -9,12 +9,15 @@ from it by the very procedures the human uses (`parts.create_arm`,
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from pydantic import model_validator
 
 from ..curves import Bezier
 from ..errors import ParameterError
 from ..model import Model
+from ..selection import Selection
 from . import fields
 from .blocks import graft, patch_of, ring_faces, smooth, stand
 from .hand import hand_faces_bound
@@ -42,6 +45,12 @@ LEGS_SPAN = 0.5
 # (drawn: 0.17 m arms on an egg 0.25 m high, tapered by 0.43)
 ARMS_SPAN = 0.5
 ARM_FACING = 0.7  # an arm's footprint faces sideways within 45°
+ARM_BAND = (0.4, 0.75)  # of the egg's height: the band whose middle the arms grow from
+# and its faces rise at most 25° (the sine of it): on a steeply tapered or a flat, wide egg
+# the band's middle faces up by 35-45°, the side below it bulges out, and the shoulder's
+# underside, flaring from the footprint to the deltoid, ran into it (60-94 pairs drawn at
+# tapers 0.45-0.5; none drawn below 25°), so there the band moves down the side
+ARM_RISE = math.sin(math.radians(25.0))
 ARM_GROWTH = 1.2  # and widens 1.2 times per try until it holds ``min_faces``
 ARM_SLAB = 0.1  # half the footprint's first y slab, of the band; its z slab as many metres
 
@@ -172,18 +181,41 @@ def create_egg(p: EggParams, bottom: float) -> Model:
     return model
 
 
+def arm_band(model: Model, egg: Selection) -> Selection:
+    """The faces at `ARM_BAND` of the ``egg``'s height, the band moved down its side as
+    far as it takes for the arm's slab (0.5 ± `ARM_SLAB` of the band) to end below the
+    top of the faces along the egg's middle (across z's centre line, facing +x within
+    `ARM_FACING`) that rise at most `ARM_RISE`."""
+    lo, hi = egg.bounding_box()
+    starts = model.offsets[:-1]
+    y, z = model.vertices[model.corners, 1], model.vertices[model.corners, 2]
+    middle = (lo[2] + hi[2]) / 2
+    normals = model.face_normals()
+    sideways = (
+        egg.face_mask()
+        & (np.minimum.reduceat(z, starts) <= middle)
+        & (np.maximum.reduceat(z, starts) >= middle)
+        & (normals[:, 0] >= ARM_FACING)
+        & (normals[:, 1] <= ARM_RISE)
+    )
+    top = (np.maximum.reduceat(y, starts)[sideways].max() - lo[1]) / (hi[1] - lo[1])
+    bottom, ceiling = ARM_BAND
+    shift = min(bottom, max(0.0, bottom + (0.5 + ARM_SLAB) * (ceiling - bottom) - top))
+    return egg.select(y=(bottom - shift, ceiling - shift))
+
+
 def egg_and_footprints(p: EggParams) -> tuple[Model, dict, dict, float]:
     """The egg and the limb footprints on it: ``(model, arms, legs, step)``.
 
-    Arms grow from sideways faces at 40–60 % of the egg's middle band in y and as many
-    metres about its middle in z,
+    Arms grow from sideways faces at 40–60 % of the egg's band `arm_band` in y and as
+    many metres about its middle in z,
     legs from downward faces on either side of the bottom, each footprint widened
     until it holds ``min_faces`` faces; ``step`` is the ring length, about one egg face.
     """
     model = create_egg(p, bottom=p.leg_length)
     egg = model.selection("egg")
     n = p.min_faces
-    band = egg.select(y=(0.4, 0.75))
+    band = arm_band(model, egg)
     # a compact patch facing sideways (not a slab at the widest x, which a taper moves
     # below the band), square in metres and widened in small steps: a footprint much
     # wider than the arm (a strip along a deep egg) pleats its rings as the arm narrows

@@ -276,6 +276,15 @@ ARM_DRAWS = [
                    "egg_depth": 0.7126254876015448, "taper": 0.180048766383043, "levels": 9,
                    "min_faces": 12, "arm_length": 0.26953288011820276,
                    "arm_thickness": 0.10989419963509259, "smooth_levels": 2}),
+    # a steeply tapered egg facing 35-45° up at the band's middle: the shoulder's underside
+    # flared from the footprint into the egg bulging out below it (46 and 54 pairs;
+    # `egg.arm_band` moves the arms down the side)
+    ("egg_human", {"egg_width": 0.9703, "egg_height": 0.4112, "egg_depth": 0.7713,
+                   "taper": 0.4821, "levels": 9, "min_faces": 2, "arm_length": 0.7675,
+                   "arm_thickness": 0.1529, "leg_length": 1.0052, "smooth_levels": 0}),
+    ("egg_human", {"egg_width": 0.6365, "egg_height": 0.3835, "egg_depth": 0.3497,
+                   "taper": 0.4968, "levels": 10, "min_faces": 1, "arm_length": 0.7527,
+                   "arm_thickness": 0.1797, "leg_length": 0.4314, "smooth_levels": 0}),
     # a thin, slanted palm end refined into slivers: fingers 2 and 5 grew from faces on its
     # rim and folded into the palm's sides once smoothed (`hand.finger_footprints`)
     ("egg_human", {"egg_width": 0.4001757869343681, "egg_height": 0.2803778318005491,

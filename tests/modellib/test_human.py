@@ -8,6 +8,7 @@ live in test_recipes.py; these are the checks particular to the figures.
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
 import pytest
@@ -19,6 +20,7 @@ from solids import check_parts
 
 from modellib import Model, recipes
 from modellib.errors import EmptySelectionError, ParameterError
+from modellib.recipes.egg import egg_and_footprints
 from modellib.recipes.parts import LegSpec, create_leg, select_at_least
 from modellib.recipes.shaping import profile
 from modellib.recipes.torso import create_torso, torso_grid
@@ -227,6 +229,18 @@ def test_drawn_egg_humans_are_symmetric_solids(taper, levels, num_toes, smooth_l
     assert_one_closed_solid(model)
     check_parts(model)
     assert mirror_error(model) < 1e-9
+
+
+def test_a_flat_tapered_egg_grows_its_arms_where_its_side_faces_sideways():
+    # the band's middle of an egg 1 m wide, 0.2 m high and tapered by 0.5 faces up by more
+    # than 45°: no face there faced sideways enough for a footprint (EmptySelectionError)
+    values = {"egg_width": 1.0, "egg_height": 0.2, "taper": 0.5, "arm_thickness": 0.1}
+    model, arms, _, _ = egg_and_footprints(recipes.get("egg_human").params(values))
+    normals = model.face_normals()
+    for footprint in arms.values():
+        mean = normals[footprint.face_indices()].sum(axis=0)
+        assert footprint.num_faces >= 4
+        assert mean[1] / np.linalg.norm(mean) <= math.sin(math.radians(25.0))
 
 
 # ---- the torso (Algorithm 2) --------------------------------------------------------------
