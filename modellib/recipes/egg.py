@@ -200,7 +200,7 @@ def arm_band(model: Model, egg: Selection) -> Selection:
     )
     top = (np.maximum.reduceat(y, starts)[sideways].max() - lo[1]) / (hi[1] - lo[1])
     bottom, ceiling = ARM_BAND
-    shift = min(bottom, max(0.0, bottom + (0.5 + ARM_SLAB) * (ceiling - bottom) - top))
+    shift = max(0.0, bottom + (0.5 + ARM_SLAB) * (ceiling - bottom) - top)
     return egg.select(y=(bottom - shift, ceiling - shift))
 
 
