@@ -8,6 +8,7 @@ live in test_recipes.py; these are the checks particular to the figures.
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
 import pytest
@@ -269,6 +270,18 @@ def test_a_diamond_prism_is_squared_and_a_box_prism_kept():
     square_diamond(box, box.select(), (0.0, -1.0, 0.0))
     # back on the box: the grid's positions again (turned a quarter within it)
     assert {tuple(v) for v in np.round(box.vertices, 9)} == {tuple(v) for v in np.round(before, 9)}
+
+
+def test_a_flat_tapered_egg_grows_its_arms_where_its_side_faces_sideways():
+    # the band's middle of an egg 1 m wide, 0.2 m high and tapered by 0.5 faces up by more
+    # than 45°: no face there faced sideways enough for a footprint (EmptySelectionError)
+    values = {"egg_width": 1.0, "egg_height": 0.2, "taper": 0.5, "arm_thickness": 0.1}
+    model, arms, _, _ = egg.egg_and_footprints(recipes.get("egg_human").params(values))
+    normals = model.face_normals()
+    for footprint in arms.values():
+        mean = normals[footprint.face_indices()].sum(axis=0)
+        assert footprint.num_faces >= 4
+        assert mean[1] / np.linalg.norm(mean) <= math.sin(math.radians(25.0))
 
 
 # ---- the torso (Algorithm 2) --------------------------------------------------------------
