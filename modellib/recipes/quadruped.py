@@ -47,6 +47,7 @@ BODY_ROWS = 4  # cells along the torso's height; the tail grows from the top row
 LEG_INSET = 0.05  # of the torso's width (x) and length (z): the legs' distance from its sides
 LEG_SIDE = 0.3  # of the torso's width: the side of a leg's square footprint (at most ...)
 LEG_SIDE_OF_LENGTH = 0.2  # ... this fraction of its length)
+SLIVER = 1 / 16  # of the leg side: a neck cut this near a leg's moves onto it (no sliver cells)
 LEG_SPLIT = (0.5, 0.42, 0.08)  # thigh, shin, hoof (ankle ring): fractions of the leg length
 HOOF = (0.2, 0.15)  # toe length and the foot's reach before it, as fractions of the leg side
 TOE_THRESHOLD = 2  # faces each toe (the hoof's front) grows from
@@ -202,18 +203,20 @@ def layout(p: QuadrupedParams) -> tuple[Model, Footprints]:
 
     The breakpoints put two columns and two rows of cells under each leg, cut the
     neck's base in thirds across (the middle one's width is also the tail's) and
-    in quarters along, and give the height `BODY_ROWS` rows. The block stands at
+    in quarters along, and give the height `BODY_ROWS` rows; a neck cut within
+    `SLIVER` of the leg side of a leg's moves onto it (`snap`). The block stands at
     the leg length above the floor, the neck's base reaching back from its front.
     """
     w, h, length = p.body_width, p.body_height, p.body_length
     (x_in, x_out), (z_in, z_out) = leg_span(p)
     legs_x = [s * x for s in (-1, 1) for x in (x_in, (x_in + x_out) / 2, x_out)]
-    neck_x = [s * f * NECK_WIDTH * w for s in (-1, 1) for f in (1 / 6, 1 / 2)]
-    xs = breakpoints(-w / 2, w / 2, *legs_x, *neck_x)
+    least = SLIVER * leg_side(p)
+    neck_x = snap([f * NECK_WIDTH * w for f in (1 / 6, 1 / 2)], legs_x, least)
+    xs = breakpoints(-w / 2, w / 2, *legs_x, *neck_x, *-neck_x)
     back_legs = [z_in, (z_in + z_out) / 2, z_out]
     front_legs = [length - z for z in back_legs]
     base = neck_base(p)
-    neck_z = [length - f * base for f in (1.0, 0.75, 0.5)]  # ears on the back quarter
+    neck_z = snap([length - f * base for f in (1.0, 0.75, 0.5)], front_legs, least)
     zs = breakpoints(0.0, length, *back_legs, *front_legs, *neck_z)
     ys = p.leg_length + h * np.arange(BODY_ROWS + 1) / BODY_ROWS
     model = Model.block(xs, ys, zs)
@@ -233,8 +236,18 @@ def layout(p: QuadrupedParams) -> tuple[Model, Footprints]:
     tail = torso.select(
         x=cells(xs, -half_neck / 3, half_neck / 3), y=(1 - 1 / BODY_ROWS, 1.0), z=(0.0, 0.01)
     )
-    ears = [neck.select(x=x, z=(0.0, 0.25)) for x in ((2 / 3, 1.0), (0.0, 1 / 3))]
+    third = (neck_x[1] - neck_x[0]) / (2 * neck_x[1])  # the neck's outer thirds, back quarter
+    quarter = (neck_z[1] - neck_z[0]) / (length - neck_z[0])
+    ears = [neck.select(x=x, z=(0.0, quarter)) for x in ((1 - third, 1.0), (0.0, third))]
     return model, Footprints(legs, neck, ears, tail)
+
+
+def snap(cuts: list[float], onto: list[float], least: float) -> np.ndarray:
+    """``cuts`` (n,), each moved onto the nearest of ``onto`` if nearer than ``least``:
+    a cut just beside a leg's edge made a sliver of cells there that folded once smoothed."""
+    cuts, onto = np.asarray(cuts), np.asarray(onto)
+    near = onto[np.abs(cuts[:, None] - onto).argmin(axis=1)]
+    return np.where(np.abs(near - cuts) < least, near, cuts)
 
 
 def body_curves(model: Model, torso: Selection, p: QuadrupedParams) -> None:

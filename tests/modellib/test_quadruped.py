@@ -202,3 +202,11 @@ def test_short_legs_under_a_tall_narrow_torso_stay_clear_of_its_belly():
     than their footprints, cut into it (`BELLY_SLOPE` caps the fall)."""
     values = dict(body_height=0.87, body_width=0.25, leg_length=0.32, smooth_levels=0)
     assert len(recipes.build("quadruped", **values).self_intersections()) == 0  # 19 before
+
+
+def test_no_sliver_cells_beside_a_front_leg():
+    """The neck's half-way cut fell 1.4 mm behind the front legs' footprints on this long,
+    tall torso: that sliver of cells folded into the legs once smoothed (`snap`)."""
+    values = dict(body_length=1.088, body_height=0.894, body_width=0.539, leg_length=0.475)
+    model = recipes.build("quadruped", smooth_levels=1, **values)
+    assert len(model.self_intersections()) == 0  # 6 before
