@@ -51,7 +51,7 @@ def slider_ends(name: str) -> list[dict]:
 #: here that stops intersecting fails the test, so the list only shrinks)
 INTERSECTING_ENDS: dict[str, list[dict]] = {}
 #: recipes some drawn parameter sets of which still intersect (issue 13)
-INTERSECTING_DRAWS = {"egg_human", "human", "quadruped"}
+INTERSECTING_DRAWS = {"egg_human", "human"}
 
 
 @pytest.mark.parametrize("name", NAMES)
