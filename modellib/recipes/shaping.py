@@ -347,7 +347,8 @@ def round_mirrored(
     centre[a] = 0.0  # curves are swept along the axis: any position will do
     ring = model.vertices[root]
     ring = ring[ConvexHull(ring[:, [i for i in range(3) if i != a]]).vertices]  # in order
-    turn = None if turned else diagonal_turn(ring, a, centre, half)
+    spans = _spans(ring, a, centre, half)
+    turn = None if turned else diagonal_turn(ring, a, centre, half, spans)
     if turn is not None:
         model.transform(turn, part)
         round_mirrored(model, limbs, blend, turned=True)
@@ -355,7 +356,7 @@ def round_mirrored(
         if part is not limbs[0][0]:
             part.release()
         return
-    m, o = _first_axis(ring, a, centre, half)
+    m, o = _first_axis(spans, half)
     q = np.union1d(np.linspace(-1.0, 1.0, SECTION_POINTS), (-DISC_KINK, DISC_KINK))
     lows, highs = section_extents(ring[:, [m, o]], centre[o] + q * half[o])
     # (a footprint on a curved parent may not reach far across its box's centre line
@@ -379,40 +380,48 @@ def round_mirrored(
         part.release()
 
 
-def _first_axis(root: np.ndarray, a: int, centre: np.ndarray, half: np.ndarray) -> tuple[int, int]:
+def _spans(root: np.ndarray, a: int, centre: np.ndarray, half: np.ndarray) -> list:
+    """``[((m, o), spans (9,)), ...]`` for both orders of the cross axes: how far each of
+    9 lines of constant o across the box ``centre ± half`` runs inside the section
+    (``root``: the root ring's hull, in order), in metres along m."""
+    cross = [k for k in range(3) if k != a]
+    lines = np.linspace(-1, 1, 9)
+    found = []
+    for m, o in (cross, cross[::-1]):
+        lows, highs = section_extents(root[:, [m, o]], centre[o] + lines * half[o])
+        found.append(((m, o), highs - lows))
+    return found
+
+
+def _first_axis(spans: list, half: np.ndarray) -> tuple[int, int]:
     """``(m, o)``: the cross axes such that every line of constant o crosses the section
-    (``root``: the root ring's hull, in order) over as much of its m-extent as possible,
-    ends included; the first pass stretches m along those lines to the section's box."""
+    over as much of its m-extent as possible, ends included (``spans``: `_spans`); the
+    first pass stretches m along those lines to the section's box."""
     best = None
-    for m, o in ([k for k in range(3) if k != a], [k for k in range(3) if k != a][::-1]):
-        lows, highs = section_extents(root[:, [m, o]], centre[o] + np.linspace(-1, 1, 9) * half[o])
-        cover = float(np.min(highs - lows)) / (2 * half[m])
+    for (m, o), span in spans:
+        cover = float(np.min(span)) / (2 * half[m])
         if best is None or cover > best[0] + 1e-9:
             best = (cover, m, o)
     return best[1], best[2]
 
 
-def _cover(root: np.ndarray, a: int, centre: np.ndarray, half: np.ndarray) -> float:
+def _cover(spans: list, half: np.ndarray) -> float:
     """The mean share of the box's m-extent over which lines of constant o cross the
-    section (``root``, as in `_first_axis`), on the better cross axes: 1 for the box
-    ``centre ± half``, 4/9 for the diamond inscribed in it."""
-    cross = [k for k in range(3) if k != a]
-    best = 0.0
-    for m, o in (cross, cross[::-1]):
-        lows, highs = section_extents(root[:, [m, o]], centre[o] + np.linspace(-1, 1, 9) * half[o])
-        best = max(best, float(np.mean(highs - lows)) / (2 * half[m]))
-    return best
+    section (``spans``: `_spans`), on the better cross axes: 1 for the box, 4/9 for the
+    diamond inscribed in it."""
+    return max(float(np.mean(span)) / (2 * half[m]) for (m, _), span in spans)
 
 
 def diagonal_turn(
-    ring: np.ndarray, a: int, centre: np.ndarray, half: np.ndarray
+    ring: np.ndarray, a: int, centre: np.ndarray, half: np.ndarray, spans: list | None = None
 ) -> np.ndarray | None:
     """(4, 4) the affine map across axis ``a`` that takes the diamond inscribed in the
     box ``centre ± half`` onto that box (its sides onto the box's; positive
     determinant; the axis coordinate kept exactly), when it covers the section
     (``ring``: its hull, in order; `_cover`) `TURN_GAIN` better than the box does;
-    else None. On the -x side it is the mirror image of the +x side's, so that mirror
-    images across x = 0 (the two legs) come out as mirror images."""
+    else None (``spans``: the section's `_spans`, when known). On the -x side it is the
+    mirror image of the +x side's, so that mirror images across x = 0 (the two legs)
+    come out as mirror images."""
     i, j = (k for k in range(3) if k != a)
     turn = np.eye(4)
     flip = -1.0 if a != 0 and centre[0] < 0 else 1.0
@@ -420,7 +429,9 @@ def diagonal_turn(
     turn[:3, 3] = centre - turn[:3, :3] @ centre
     turned = ring @ turn[:3, :3].T + turn[:3, 3]
     lo, hi = turned.min(axis=0), turned.max(axis=0)
-    gain = _cover(turned, a, (lo + hi) / 2, (hi - lo) / 2) - _cover(ring, a, centre, half)
+    spans = _spans(ring, a, centre, half) if spans is None else spans
+    turned_half = (hi - lo) / 2
+    gain = _cover(_spans(turned, a, (lo + hi) / 2, turned_half), turned_half) - _cover(spans, half)
     return turn if gain > TURN_GAIN else None
 
 
