@@ -305,17 +305,16 @@ def test_a_big_ankle_rises_gently_into_the_rounded_shin():
     test_feet_meet_nothing_and_share_no_position("human", values)
 
 
-@pytest.mark.xfail(
-    reason="known: at odd egg levels the legs grow from a staircase of diagonal cells and "
-    "their rings are pleated (thick legs' shins fold before any foot grows), so some "
-    "ankles still fold at smooth_levels 0; narrow toes refined to many faces fold once "
-    "smoothed",
-    strict=False,
-)
 @settings(max_examples=8, deadline=None)
 @given(
     levels=st.integers(8, 11),
-    thickness=st.floats(0.04, egg.LEGS_SPAN * egg.EggParams().egg_width),
+    thickness=st.floats(  # up to the slider's maximum and the egg's legs-fit bound
+        0.04,
+        min(
+            egg.LEGS_SPAN * egg.EggParams().egg_width,
+            egg.EggParams.model_json_schema()["properties"]["leg_thickness"]["maximum"],
+        ),
+    ),
     num_toes=st.integers(1, 10),
     threshold=st.integers(1, 64),
     smooth=st.integers(0, 2),
