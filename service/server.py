@@ -1,4 +1,5 @@
-"""The HTTP server's side of slow clients: a deadline on a request's headers.
+"""The HTTP server's connection protocol: a deadline on a request's headers, and one
+send per response.
 
 uvicorn closes an idle keep-alive connection (``timeout_keep_alive``) but sets no
 deadline while a request's headers arrive, so a client that sends them a byte at
@@ -6,7 +7,9 @@ a time holds its connection, and its file descriptor, for ever.
 `HeaderDeadlineProtocol` is uvicorn's httptools protocol with one timer: armed
 when a connection opens and when a request begins, cleared when its headers are
 complete; when it fires, the connection is closed. The body's deadline is
-`service.limits`'s. `serve_options` are the uvicorn options that go with them.
+`service.limits`'s. Its transport is a `CoalescingTransport`, which sends a
+response's head and body together. `serve_options` are the uvicorn options that go
+with them.
 """
 
 import asyncio
