@@ -86,6 +86,13 @@ def next_in_segment(offsets: np.ndarray) -> np.ndarray:
     return nxt
 
 
+def reversed_segments(offsets: np.ndarray) -> np.ndarray:
+    """Return (C,) int64: the element order that reverses every segment in place
+    (a face's corners, so its orientation flips)."""
+    ids = segment_ids(offsets)
+    return offsets[ids] + offsets[ids + 1] - 1 - np.arange(offsets[-1], dtype=np.int64)
+
+
 def segment_sum(values: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     """Sum ``values`` (C, ...) over each non-empty segment: (n, ...)."""
     return np.add.reduceat(values, offsets[:-1], axis=0)

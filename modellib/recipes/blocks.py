@@ -18,9 +18,10 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from .. import grouping
 from ..model import Model
@@ -140,6 +141,7 @@ def stand(model: Model, *, centre_z: bool = False) -> None:
 
 
 CONTEXT = "graft_context"  # the faces around a patch's footprint, dropped by `graft`
+GrowPart = Callable[[Model, Selection, str], object]  # grows a part: (patch, root, prefix)
 
 
 def patch_of(model: Model, region: Selection) -> tuple[Model, Selection, np.ndarray]:
@@ -223,6 +225,82 @@ def graft(model: Model, grafts: Sequence[tuple[Selection, Model, np.ndarray]]) -
     )
     _carry_names(model, merged, ~removed, grafts, keeps)
     return merged
+
+
+def grow_parts(
+    model: Model, parts: Sequence[tuple[str, Selection, bool]], grow: GrowPart
+) -> list[tuple[Selection, Model, np.ndarray]]:
+    """Grafts of one part built once and placed on every footprint of ``parts``.
+
+    ``parts`` is ``(prefix, footprint, mirrored)`` of each place. The first part grows
+    on its footprint's patch (`patch_of`) by ``grow(patch, root, prefix)``, and every
+    name it makes starts with its prefix. Each other part is its copy (`copy_graft`)
+    carried by a translation from footprint to footprint, after the mirror x -> -x
+    if ``mirrored``: a figure's right leg is its left leg's mirror image, the
+    Luggage's legs are one leg's translates. Where that does not carry the first
+    footprint onto the part's own, the part grows there the same way instead.
+    """
+    (first, footprint, flip), *others = parts
+    patch, root, used = patch_of(model, footprint)
+    grow(patch, root, first)
+    grafts = [(footprint, patch, used)]
+    centre = np.mean(footprint.bounding_box(), axis=0)
+    for prefix, region, mirrored in others:
+        matrix = np.eye(4)
+        matrix[0, 0] = -1.0 if mirrored != flip else 1.0
+        matrix[:3, 3] = np.mean(region.bounding_box(), axis=0) - matrix[:3, :3] @ centre
+        copy = copy_graft(model, grafts[0], region, matrix, (first, prefix))
+        if copy is None:
+            patch, root, used = patch_of(model, region)
+            grow(patch, root, prefix)
+            copy = (region, patch, used)
+        grafts.append(copy)
+    return grafts
+
+
+def copy_graft(
+    model: Model,
+    grown: tuple[Selection, Model, np.ndarray],
+    region: Selection,
+    matrix: np.ndarray,
+    rename: tuple[str, str],
+) -> tuple[Selection, Model, np.ndarray] | None:
+    """The graft ``grown = (footprint, patch, used)`` carried by ``matrix`` (4, 4) affine,
+    det ±1 (a mirror image reverses the faces) onto ``region``, or None if ``matrix``
+    does not carry the footprint's vertices onto ``region``'s.
+
+    Only the grown faces come along (the copy's `CONTEXT` is empty). ``rename`` is
+    ``(old, new)``: every name in ``patch`` but `CONTEXT` starts with ``old``, which
+    becomes ``new``.
+    """
+    _, patch, used = grown
+    keep = ~patch.selection(CONTEXT).face_mask()
+    corner_index, offsets = grouping.select_segments(patch.offsets, keep)
+    corners = patch.corners[corner_index]
+    roots = np.unique(corners[corners < len(used)])  # the footprint's vertices, (r,)
+    linear, shift = matrix[:3, :3], matrix[:3, 3]
+    target = region.vertex_indices()
+    images = model.vertices[used[roots]] @ linear.T + shift
+    distance, nearest = cKDTree(model.vertices[target]).query(images)
+    tol = 1e-9 * max(1.0, float(np.linalg.norm(model.diagonal)))
+    if len(roots) != len(target) or distance.max() > tol or len(np.unique(nearest)) < len(target):
+        return None
+    index = np.full(patch.num_vertices, -1, dtype=np.int64)
+    index[roots] = np.arange(len(roots))
+    index[len(used) :] = len(roots) + np.arange(patch.num_vertices - len(used))
+    vertices = np.concatenate([patch.vertices[roots], patch.vertices[len(used) :]])
+    corners = index[corners]
+    if np.linalg.det(linear) < 0:
+        corners = corners[grouping.reversed_segments(offsets)]
+    image = Model(vertices @ linear.T + shift, corners, offsets)
+    image.root.where(np.zeros(image.num_faces, dtype=bool), CONTEXT)
+    old, new = rename
+    for name, parent, mask in _named_masks(patch, keep):
+        if not name.startswith(old):
+            raise ValueError(f"rename: {name!r} does not start with {old!r}")
+        home = image.root if parent is None else image.selection(new + parent[len(old) :])
+        home.where(mask, new + name[len(old) :])
+    return region, image, target[nearest]
 
 
 def _carry_names(

@@ -19,15 +19,14 @@ from ..errors import ParameterError
 from ..model import Model
 from ..selection import Selection
 from . import fields
-from .blocks import graft, patch_of, ring_faces, smooth, stand
+from .blocks import graft, ring_faces, smooth, stand
 from .hand import hand_faces_bound
 from .parts import (
     SIDES,
     ArmSpec,
     LegSpec,
     ankle_depth,
-    create_arm,
-    create_leg,
+    create_limbs,
     grid_patch,
     select_at_least,
 )
@@ -252,16 +251,9 @@ def egg_and_footprints(p: EggParams) -> tuple[Model, dict, dict, float]:
 def build_egg_human(p: EggParams) -> Model:
     """Humpty-Dumpty: the human's arms and legs on an egg-shaped torso, no head (Experiment 3)."""
     model, arms, legs, step = egg_and_footprints(p)
-    grafts = []  # each limb grows on its footprint's patch: its steps cost the limb's size
-    for side in SIDES:
-        patch, footprint, used = patch_of(model, arms[side])
-        create_arm(patch, footprint, side, p.arm, step=step)
-        grafts.append((arms[side], patch, used))
-    for side in SIDES:
-        patch, footprint, used = patch_of(model, legs[side])
-        name, prefix = f"{side}_leg", f"{side}_"
-        create_leg(patch, footprint, p.leg, name=name, prefix=prefix, side=side, step=step)
-        grafts.append((legs[side], patch, used))
+    # each left limb grows on its footprint's patch (its steps cost the limb's size), and
+    # the right limbs are their mirror images
+    grafts = create_limbs(model, arms, legs, p.arm, p.leg, step=step)
     model = graft(model, grafts)
     smooth(model, p.smooth_levels)
     stand(model)

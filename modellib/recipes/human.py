@@ -15,7 +15,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
 from pydantic import model_validator
 
 from ..errors import ParameterError
@@ -31,9 +30,8 @@ from .parts import (
     HeadSpec,
     LegSpec,
     ankle_depth,
-    create_arms,
     create_head,
-    create_leg,
+    create_limbs,
 )
 from .registry import RecipeParams, describe, param, register
 from .torso import TorsoGrid, TorsoShape, create_torso, torso_curves, torso_grid
@@ -246,13 +244,6 @@ class Footprints:
         )
 
 
-def _by_side(model: Model, region: Selection) -> dict[str, Selection]:
-    """``region``'s faces on the model's left (x > 0) and right, by face centre."""
-    sizes = model.face_sizes
-    centre = np.add.reduceat(model.vertices[model.corners, 0], model.offsets[:-1]) / sizes
-    return {"left": region.where(centre > 0), "right": region.where(centre < 0)}
-
-
 def _cells_within(ratios: tuple[float, float], n: int) -> int:
     """Cells of an ``n``-cell row that a selection by ``ratios`` takes whole."""
     return math.floor(ratios[1] * n + 1e-9) - math.ceil(ratios[0] * n - 1e-9)
@@ -276,22 +267,15 @@ def build_human(p: HumanParams) -> Model:
     )  # fmt: skip
     footprints = Footprints.on(torso, plan)
     torso_curves(model, torso, plan.shape)
-    # each limb (both arms, both legs: mirror images shaped by the same calls) grows on
-    # its footprints' patch, grafted back: its steps cost the limb's size, not the body's
+    # each limb grows on its footprint's patch, grafted back: its steps cost the limb's
+    # size, not the body's; the right arm and leg are the left's mirror images
     grafts = []
     patch, head, used = patch_of(model, footprints.head)
     create_head(patch, head, plan.head, step=plan.step)
     grafts.append((footprints.head, patch, used))
-    region = footprints.arms["left"] | footprints.arms["right"]
-    patch, arms, used = patch_of(model, region)
-    create_arms(patch, _by_side(patch, arms), plan.arm, step=plan.step)
-    grafts.append((region, patch, used))
-    region = footprints.legs["left"] | footprints.legs["right"]
-    patch, legs, used = patch_of(model, region)
-    for side, footprint in _by_side(patch, legs).items():
-        name, prefix = f"{side}_leg", f"{side}_"
-        create_leg(patch, footprint, plan.leg, name=name, prefix=prefix, side=side, step=plan.step)
-    grafts.append((region, patch, used))
+    grafts += create_limbs(
+        model, footprints.arms, footprints.legs, plan.arm, plan.leg, step=plan.step
+    )
     model = graft(model, grafts)
     smooth(model, p.smooth_levels, p.smoothness)
     stand(model)

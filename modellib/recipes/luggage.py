@@ -4,9 +4,9 @@ The trunk is hollowed by extruding its top inward; the lid is a separate block
 shaped onto an arch by the curve tool; the legs are grown from footprints on
 the trunk's base by the very leg procedure the human uses (`parts.create_leg`),
 in the default human's proportions (`HumanParams().leg_spec`) scaled to the
-Luggage's leg length. Each leg grows on its own footprint patch and is grafted
-back (`blocks.patch_of`, `blocks.graft`), so that a leg's steps cost the leg's
-size, not the whole model's: 64 legs build in about eight times the time of 8.
+Luggage's leg length. One leg grows on its own footprint patch, the others are
+its translates (`blocks.grow_parts`), all grafted back (`blocks.graft`), so that
+the legs cost one leg's steps and a copy each, not the whole model's steps.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from .blocks import (
     block_faces,
     breakpoints,
     graft,
-    patch_of,
+    grow_parts,
     ring_faces,
     snapped_ratios,
     stand,
@@ -183,11 +183,11 @@ def build_luggage(p: LuggageParams) -> Model:
     model, opening, feet = trunk(p)
     model.extrude(opening, (0.0, -(p.height - p.wall_thickness), 0.0), label="interior")
     leg = leg_spec(p)
-    grafts = []
-    for i, foot in enumerate(feet, start=1):
-        patch, footprint, used = patch_of(model, foot)
-        create_leg(patch, footprint, leg, name=f"leg_{i}")
-        grafts.append((foot, patch, used))
+    grafts = grow_parts(  # one leg grown, the others its translates
+        model,
+        [(f"leg_{i}", foot, False) for i, foot in enumerate(feet, start=1)],
+        lambda patch, root, name: create_leg(patch, root, leg, name=name),
+    )
     model = graft(model, grafts)
     model.append(_lid(p))
     stand(model, centre_z=True)

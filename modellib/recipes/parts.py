@@ -21,7 +21,7 @@ import numpy as np
 from ..errors import EmptySelectionError, ParameterError
 from ..model import Model
 from ..selection import Selection
-from .blocks import steps_for
+from .blocks import grow_parts, steps_for
 from .face import FaceSpec, create_face
 from .foot import FOOT_RINGS, foot_curves, foot_model, grow_foot, toe_faces_bound
 from .hand import FINGER_SHARE, HandSpec, create_hands, largest_pieces
@@ -30,7 +30,6 @@ from .shaping import (
     convex_rings,
     flatten,
     profile,
-    round_mirrored,
     round_sections,
     square_diamond,
     stations,
@@ -399,47 +398,27 @@ def create_head(
 
 
 def grow_arm(
-    model: Model,
-    footprint: Selection,
-    arm: ArmSpec,
-    out: float,
-    *,
-    step: float | None,
-    prefix: str,
-    rounded: bool = True,
+    model: Model, footprint: Selection, arm: ArmSpec, out: float, *, step: float | None, prefix: str
 ) -> Selection:
     """Upper arm, forearm and hand extruded along ``out`` · x, each a child of the last,
     with rings at the outline's stations and a convex section (`convex_rings`); the upper
-    arm and forearm are rounded (unless not ``rounded``: `round_arms` rounds both arms of
-    a figure at once)."""
+    arm and forearm are rounded."""
     names = tuple(prefix + part for part in ("arm", "forearm", "hand"))
     limb = grow_limb(model, footprint, (out, 0.0, 0.0), names, arm.ring_lengths(step))
     convex_rings(model, limb, (out, 0.0, 0.0))
-    if rounded:
-        round_arms(model, {prefix: (limb, out)}, arm)
+    upper = limb - model.selection(prefix + "hand")
+    round_sections(model, upper, limb, (out, 0.0, 0.0), blend=root_band(arm.upper))
+    upper.release()
     return limb
 
 
-def round_arms(model: Model, limbs: Mapping[str, tuple[Selection, float]], arm: ArmSpec) -> None:
-    """Round the upper arm and forearm of each arm (``prefix -> (limb, out)``); mirror
-    images share their sections' box, so one set of shaping calls rounds both."""
-    pieces = [
-        (limb - model.selection(prefix + "hand"), limb, (out, 0.0, 0.0))
-        for prefix, (limb, out) in limbs.items()
-    ]
-    round_mirrored(model, pieces, blend=root_band(arm.upper))
-
-
-def arm_curves(
-    model: Model, limb: Selection, arm: ArmSpec, out: float, *, mirrored: bool = False
-) -> None:
-    """armCurves: shape the arm to the `ARM` outline (deltoid, elbow, wrist, flat hand);
-    ``mirrored``: ``limb`` holds both arms (``out`` is then +1)."""
+def arm_curves(model: Model, limb: Selection, arm: ArmSpec, out: float) -> None:
+    """armCurves: shape the arm to the `ARM` outline (deltoid, elbow, wrist, flat hand)."""
     half = 0.5 * arm.thickness
     thick, wide, _ = ARM.scaled(half, half)
     t = stations(arm.lengths, ARM.stations)
     outline = {1: (thick, thick), 2: (wide, wide)}
-    profile(model, limb, (out, 0, 0), t, outline, keep_root=True, mirrored=mirrored)
+    profile(model, limb, (out, 0, 0), t, outline, keep_root=True)
 
 
 def create_arm(
@@ -454,8 +433,7 @@ def create_arm(
     """createArm: an arm in T-pose grown sideways from ``footprint``, then shaped.
 
     The arm grows along +x for ``side="left"`` (the model's left) and -x for
-    ``"right"``. A figure with both arms takes `create_arms`, which shapes them
-    together.
+    ``"right"``.
 
     Returns
     -------
@@ -465,35 +443,11 @@ def create_arm(
     if side not in SIDES:
         raise ParameterError("side", f"expected 'left' or 'right', got {side!r}")
     out = 1.0 if side == "left" else -1.0
-    limb = grow_arm(
-        model, footprint, arm, out, step=step, prefix=f"{side}_" if prefix is None else prefix
-    )
-    arm_curves(model, limb, arm, out)
     p = f"{side}_" if prefix is None else prefix
+    limb = grow_arm(model, footprint, arm, out, step=step, prefix=p)
+    arm_curves(model, limb, arm, out)
     create_hands(model, {side: model.selection(p + "hand")}, HandSpec.of(arm), prefixes={side: p})
     return limb
-
-
-def create_arms(
-    model: Model, footprints: Mapping[str, Selection], arm: ArmSpec, *, step: float | None = None
-) -> dict[str, Selection]:
-    """createArm for the left and the right arm (``footprints``: side -> footprint, mirror
-    images across x = 0): both grown, then rounded and shaped by the same calls.
-
-    Returns side -> the arm named ``{side}_arm`` ⊇ ``{side}_forearm`` ⊇ ``{side}_hand``.
-    """
-    outs = {"left": 1.0, "right": -1.0}
-    limbs = {
-        side: grow_arm(model, footprints[side], arm, outs[side], step=step, prefix=f"{side}_",
-                       rounded=False)
-        for side in SIDES
-    }  # fmt: skip
-    round_arms(model, {f"{side}_": (limbs[side], outs[side]) for side in SIDES}, arm)
-    both = limbs["left"] | limbs["right"]
-    arm_curves(model, both, arm, 1.0, mirrored=True)
-    both.release()
-    create_hands(model, {side: model.selection(f"{side}_hand") for side in SIDES}, HandSpec.of(arm))
-    return limbs
 
 
 # ---- createLeg -------------------------------------------------------------------------
@@ -590,3 +544,33 @@ def create_leg(
         ball_ring=ball_ring,
     )
     return limb
+
+
+def create_limbs(
+    model: Model,
+    arms: Mapping[str, Selection],
+    legs: Mapping[str, Selection],
+    arm: ArmSpec,
+    leg: LegSpec,
+    *,
+    step: float | None,
+) -> list[tuple[Selection, Model, np.ndarray]]:
+    """createArm and createLeg on a figure's left footprints (``arms``, ``legs``: side ->
+    footprint, mirror images across x = 0), each on its footprint's patch, and their
+    mirror images on the right (`blocks.grow_parts`): the grafts for `blocks.graft`.
+    """
+
+    def one_arm(patch: Model, root: Selection, prefix: str) -> None:
+        create_arm(patch, root, prefix[:-1], arm, step=step)
+
+    def one_leg(patch: Model, root: Selection, prefix: str) -> None:
+        side = prefix[:-1]
+        create_leg(patch, root, leg, name=prefix + "leg", prefix=prefix, side=side, step=step)
+
+    return [
+        graft
+        for footprints, grow in ((arms, one_arm), (legs, one_leg))
+        for graft in grow_parts(
+            model, [(f"{side}_", footprints[side], side == "right") for side in SIDES], grow
+        )
+    ]

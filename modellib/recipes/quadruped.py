@@ -31,7 +31,7 @@ from .blocks import (
     breakpoints,
     extrude_segment,
     graft,
-    patch_of,
+    grow_parts,
     ring_faces,
     smooth,
     snapped_ratios,
@@ -414,9 +414,9 @@ def build_quadruped(p: QuadrupedParams) -> Model:
     """A donkey: a barrel torso on the human's four legs, a leaning neck, a head with
     ears, and a tail (the four-legged model of the paper's Fig. 2).
 
-    The legs grow last, each on its own footprint patch, grafted back
-    (`blocks.patch_of`, `blocks.graft`, as the Luggage's), so that a leg's steps cost
-    the leg's size, not the whole animal's.
+    The legs come last: one grows on its own footprint patch and the others are its
+    copies (`blocks.grow_parts`, as the Luggage's), grafted back (`blocks.graft`), so
+    that the legs cost one leg's steps, not the whole animal's.
     """
     model, feet = layout(p)
     body_curves(model, model.selection("torso"), p)
@@ -426,13 +426,15 @@ def build_quadruped(p: QuadrupedParams) -> Model:
     grow_muzzle(model, p)
     grow_ears(model, [ear & top for ear in feet.ears], p)
     grow_tail(model, feet.tail, p)
-    leg, grafts = leg_spec(p), []
-    for name, footprint in feet.legs.items():
-        patch, root, used = patch_of(model, footprint)
-        # toes numbered from the inside of each foot, so the feet mirror
+    leg = leg_spec(p)
+
+    # one leg grown, the others its copies: the right legs mirror images, with toes
+    # numbered from the inside of each foot
+    def one_leg(patch: Model, root: Selection, name: str) -> None:
         create_leg(patch, root, leg, name=name, side=name.rsplit("_", 1)[1])
-        grafts.append((footprint, patch, used))
-    model = graft(model, grafts)
+
+    parts = [(name, footprint, name.endswith("right")) for name, footprint in feet.legs.items()]
+    model = graft(model, grow_parts(model, parts, one_leg))
     smooth(model, p.smooth_levels)
     stand(model, centre_z=True)
     return model

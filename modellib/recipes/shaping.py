@@ -84,7 +84,6 @@ def profile(
     outline: Mapping[int, tuple[Sequence[float], Sequence[float]]],
     *,
     keep_root: bool = False,
-    mirrored: bool = False,
 ) -> None:
     """Shape a limb to outline curves along its axis (spec §5.4).
 
@@ -105,18 +104,12 @@ def profile(
     keep_root : replace the first station's distances by the selection's extent, and
         leave the root ring (the vertices the selection shares with the rest of the
         model: the parent part, and the other leg at the crotch) where it is
-    mirrored : the selection holds the limb along +``axis`` and its mirror image along
-        -``axis`` (the two arms), shaped together by curves through both
     """
     a_vec = np.asarray(axis, dtype=np.float64)
     a = int(np.argmax(np.abs(a_vec)))
     lo, hi = selection.bounding_box()
     centre = (lo + hi) / 2
     root, length = (lo[a], hi[a] - lo[a]) if a_vec[a] > 0 else (hi[a], lo[a] - hi[a])
-    if mirrored:  # the limb along +axis from its root, and its mirror image
-        v = model.vertices[selection.vertex_indices(), a]
-        root = v[v > 0].min()
-        length = hi[a] - root
     along = root + np.asarray(t, dtype=np.float64) * length
     moved = off_root(model, selection) if keep_root else selection
     for b, sides in outline.items():
@@ -128,8 +121,6 @@ def profile(
             points[:, b] = centre[b] + sign * np.asarray(distance, dtype=np.float64)
             if keep_root:
                 points[0, b] = centre[b] + sign * extent
-            if mirrored:
-                points = np.concatenate([points[::-1] * np.where(np.arange(3) == a, -1, 1), points])
             curve = BSpline(points, degree=DEGREE)
             shape_side(model, moved, curve, AXIS[k], AXIS[b], side=sign * AXIS[b], centre=centre[b])
     if moved is not selection:
@@ -284,7 +275,13 @@ def section_extents(points: np.ndarray, across: np.ndarray) -> tuple[np.ndarray,
 
 
 def round_sections(
-    model: Model, part: Selection, limb: Selection, axis: Sequence[float], blend: float
+    model: Model,
+    part: Selection,
+    limb: Selection,
+    axis: Sequence[float],
+    blend: float,
+    *,
+    turned: bool = False,
 ) -> None:
     """Shape every ring of a limb's ``part`` to an ellipse with the curve tool (wave 2 §3).
 
@@ -304,6 +301,12 @@ def round_sections(
     k and is scaled by the ratio of its factor to the previous slab's, so each ring
     ends with its own.
 
+    A section that its diagonal turn (`diagonal_turn`) covers `TURN_GAIN` better is
+    turned, rounded as ``turned`` (without the first pass's stretch of each line to
+    the box, for a section that does not reach it: the turn brought the diamond's
+    sides there, and a corner the parent's curve cut off would stretch the lines
+    beside it past the box) and turned back.
+
     Parameters
     ----------
     model : the model holding the limb
@@ -311,37 +314,10 @@ def round_sections(
     limb : the whole limb; ``part``'s vertices on faces outside it are the root ring
     axis : (3,) coordinate unit vector from the root to the tip
     blend : metres from the root over which the rounding ramps up (> 0)
+    turned : the section was turned by its diagonal turn already
     """
-    round_mirrored(model, [(part, limb, axis)], blend)
-
-
-def round_mirrored(
-    model: Model,
-    limbs: Sequence[tuple[Selection, Selection, Sequence[float]]],
-    blend: float,
-    *,
-    turned: bool = False,
-) -> None:
-    """`round_sections` of several limbs at once: ``(part, limb, axis)`` triples whose
-    sections share one box across the axis (mirror images, such as the two arms,
-    whose axes are ±x), so that each shaping call shapes them all.
-
-    A section that its diagonal turn (`diagonal_turn`) covers `TURN_GAIN` better is
-    turned, rounded as ``turned`` (without the first pass's stretch of each line to
-    the box, for a section that does not reach it: the turn brought the diamond's
-    sides there, and a corner the parent's curve cut off would stretch the lines
-    beside it past the box) and turned back."""
-    a = int(np.argmax(np.abs(np.asarray(limbs[0][2], dtype=np.float64))))
-    distance = np.full(model.num_vertices, np.nan)
-    part = limbs[0][0]
-    for i, (piece, limb, axis) in enumerate(limbs):
-        sign = float(np.sign(axis[a]))
-        found, d, _ = ring_distances(model, piece, limb, a, sign)
-        distance = np.where(np.isnan(distance), d, distance)
-        if i == 0:
-            root = found  # one root ring gives the section: the others mirror it
-        else:
-            part = part | piece
+    a = int(np.argmax(np.abs(np.asarray(axis, dtype=np.float64))))
+    root, distance, _ = ring_distances(model, part, limb, a, float(np.sign(axis[a])))
     lo, hi = part.bounding_box()
     centre, half = (lo + hi) / 2, (hi - lo) / 2
     centre[a] = 0.0  # curves are swept along the axis: any position will do
@@ -351,10 +327,8 @@ def round_mirrored(
     turn = None if turned else diagonal_turn(ring, a, centre, half, spans)
     if turn is not None:
         model.transform(turn, part)
-        round_mirrored(model, limbs, blend, turned=True)
+        round_sections(model, part, limb, axis, blend, turned=True)
         model.transform(np.linalg.inv(turn), part)
-        if part is not limbs[0][0]:
-            part.release()
         return
     m, o = _first_axis(spans, half)
     q = np.union1d(np.linspace(-1.0, 1.0, SECTION_POINTS), (-DISC_KINK, DISC_KINK))
@@ -376,8 +350,6 @@ def round_mirrored(
             previous = factor
     for slab, _ in slabs:
         slab.release()
-    if part is not limbs[0][0]:
-        part.release()
 
 
 def _spans(root: np.ndarray, a: int, centre: np.ndarray, half: np.ndarray) -> list:

@@ -22,7 +22,7 @@ from scipy.sparse.csgraph import connected_components
 
 from modellib import Model, recipes
 from modellib.errors import ThresholdNotReachedError
-from modellib.recipes import egg, human, luggage, parts, quadruped
+from modellib.recipes import egg, luggage, parts, quadruped
 from modellib.recipes.foot import TOE_RINGS, foot_model, toe_cells
 
 RECIPES = ("human", "egg_human", "luggage", "quadruped")
@@ -366,7 +366,7 @@ def leg_faces(monkeypatch):
         return leg
 
     monkeypatch.setattr(parts.LegSpec, "faces", bound)
-    for module in (human, egg, luggage, quadruped):
+    for module in (parts, luggage, quadruped):  # parts.create_limbs: the human's, the egg's
         monkeypatch.setattr(module, "create_leg", grow)
     return bounds, added
 

@@ -1,5 +1,7 @@
 """`modellib.grouping`'s graph helpers against SciPy's."""
 
+import itertools
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -7,7 +9,7 @@ from hypothesis import strategies as st
 from scipy.sparse import coo_array
 from scipy.sparse.csgraph import connected_components
 
-from modellib.grouping import connected_labels
+from modellib.grouping import connected_labels, reversed_segments, sizes_to_offsets
 
 
 @st.composite
@@ -45,3 +47,14 @@ def test_edge_ends_outside_the_nodes_are_refused():
         connected_labels(3, np.array([-1]), np.array([0]))
     with pytest.raises(ValueError, match="edge ends"):
         connected_labels(3, np.array([0, 1]), np.array([0]))
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.integers(0, 6), max_size=12))
+def test_reversed_segments_reverse_each_segment_in_place(sizes):
+    offsets = sizes_to_offsets(np.array(sizes, dtype=np.int64))
+    values = np.arange(offsets[-1]) * 10
+    order = reversed_segments(offsets)
+    expected = [values[a:b][::-1] for a, b in itertools.pairwise(offsets)]
+    assert np.array_equal(values[order], np.concatenate([[], *expected]).astype(np.int64))
+    assert np.array_equal(order[order], np.arange(offsets[-1]))  # an involution

@@ -52,7 +52,8 @@ def test_parts_form_the_animal_hierarchy(donkey):
 
 
 def test_legs_are_the_humans_create_leg(monkeypatch):
-    """Every leg is grown by `parts.create_leg`, with the recipe's `LegSpec`."""
+    """Every leg is grown by `parts.create_leg`, with the recipe's `LegSpec`, or is a
+    grown leg's copy (`blocks.grow_parts`): each right leg the left's mirror image."""
     calls = []
 
     def spy(model, footprint, leg, **options):
@@ -62,8 +63,15 @@ def test_legs_are_the_humans_create_leg(monkeypatch):
     monkeypatch.setattr(quadruped, "create_leg", spy)
     p = recipes.get("quadruped").params(num_toes=2)
     model = recipes.build("quadruped", p)
-    assert [name for name, _ in calls] == LEGS
+    grown = [name for name, _ in calls]
+    assert grown[0] == LEGS[0] and set(grown) < set(LEGS)  # at least one leg copied
     assert all(leg == quadruped.leg_spec(p) for _, leg in calls)
+    for end in ("front", "back"):
+        left, right = (model.selection(f"leg_{end}_{side}") for side in ("left", "right"))
+        mirrored = model.vertices[left.vertex_indices()] * (-1.0, 1.0, 1.0)
+        assert left.num_faces == right.num_faces
+        gap, _ = cKDTree(model.vertices[right.vertex_indices()]).query(mirrored)
+        assert gap.max() < 1e-12
     assert sum(name.startswith("leg_back_left_toe_") for name in model.selections) == 2
 
 
