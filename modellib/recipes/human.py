@@ -3,8 +3,8 @@
 A torso block grown by extrusion (Algorithm 2) is shaped to curves
 (Algorithm 3); the neck and head, both arms (T-pose) and both legs with feet
 and toes (Algorithm 4) are extruded from selections taken on it by the paper's
-percentages, and each is shaped to its own outline curves. Both sides are built
-by the same calls with mirrored directions, with no mirroring step.
+percentages, and each is shaped to its own outline curves. The left arm and leg
+are built; the right ones are their mirror images (`parts.create_limbs`).
 Proportions are in head units (height / heads_tall, Loomis), so every slider
 keeps a plausible figure; an optional √2 smoothing pass sets the level of
 detail together with the torso's cell count.
