@@ -391,14 +391,20 @@ def grow_thumbs(
     model: Model, thumbs: Mapping[str, Selection], outs: Mapping[str, float], length: float
 ) -> None:
     """Extrude each thumb forward and out in `FINGER_RINGS` rings, then thin them all
-    towards their tips (from the palm side up)."""
-    root = max(t.bounding_box()[1][2] for t in thumbs.values())  # the root rings' front
+    towards their tips about their centre line, from their first ring's front: a thumb
+    leaving a palm's sloping front at a slant lies along the palm there, and its root
+    ring, thinned from the palm side up, was laid onto the palm's next faces."""
+    steps = {
+        side: thumb_axis(model, t, outs[side]) * length / FINGER_RINGS for side, t in thumbs.items()
+    }
+    root = max(t.bounding_box()[1][2] + steps[side][2] for side, t in thumbs.items())
     for side, thumb in thumbs.items():
-        step = thumb_axis(model, thumb, outs[side]) * length / FINGER_RINGS
         caps: Selection = thumb
         for _ in range(FINGER_RINGS):
-            caps = model.extrude(caps, step)
+            caps = model.extrude(caps, steps[side])
     both = _union(list(thumbs.values()))
     lo, hi = both.bounding_box()
-    _taper(model, both, 2, 1, 1.0, lo[1], [root], [hi[2]], THUMB_TIP)
+    centre = (lo[1] + hi[1]) / 2
+    for sign in (1.0, -1.0):
+        _taper(model, both, 2, 1, sign, centre, [root], [hi[2]], THUMB_TIP)
     both.release()
