@@ -103,8 +103,14 @@ class ArmSpec:
         return (self.upper, self.fore, self.palm)
 
     def ring_lengths(self, step: float | None) -> list[np.ndarray]:
-        """The upper arm's, forearm's and hand's rings (`ring_lengths`)."""
-        return ring_lengths(self.lengths, ARM.stations, step, ARM_RINGS)
+        """The upper arm's, forearm's and hand's rings (`ring_lengths`); the shoulder's
+        flare to the deltoid is one ring at every level, like the root band, when it
+        ends before the band (an upper arm under 5 `ROOT_BAND`): in rings of a step, the
+        first, a few millimetres out at fine levels, took most of the flare and lay
+        along the parent's side (an egg's, bulging out below the footprint: 40-100
+        pairs at levels 10-11)."""
+        deltoid = ARM.stations[ARM.names.index("deltoid")][1] * self.upper
+        return ring_lengths(self.lengths, ARM.stations, step, ARM_RINGS, band=deltoid)
 
     def rings(self, step: float | None) -> tuple[int, ...]:
         """Extrusion rings of the upper arm, forearm and hand."""

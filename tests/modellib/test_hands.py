@@ -291,6 +291,12 @@ ARM_DRAWS = [
                    "egg_depth": 0.5812932694631316, "taper": 0.3197359682598167, "levels": 10,
                    "min_faces": 10, "arm_length": 0.9899514741730298,
                    "arm_thickness": 0.09901809126531269, "smooth_levels": 1}),
+    # a short upper arm (its deltoid before the root band) at level 11: the shoulder's
+    # flare to the deltoid came in rings of a step, the first taking most of it, flat
+    # along the egg's side, into the side bulging out below the footprint (72 pairs)
+    ("egg_human", {"egg_width": 0.3062, "egg_height": 0.3809, "egg_depth": 0.5016,
+                   "taper": 0.3117, "levels": 11, "min_faces": 9, "arm_length": 0.2629,
+                   "arm_thickness": 0.1883, "smooth_levels": 1}),
 ]  # fmt: skip
 
 
