@@ -59,7 +59,8 @@ ARM_BAND = (0.4, 0.75)  # of the egg's height: the band whose middle the arms gr
 # and its faces rise at most 25° (the sine of it): on a steeply tapered or a flat, wide egg
 # the band's middle faces up by 35-45°, the side below it bulges out, and the shoulder's
 # underside, flaring from the footprint to the deltoid, ran into it (60-94 pairs drawn at
-# tapers 0.45-0.5; none drawn below 25°), so there the band moves down the side
+# tapers 0.45-0.5; none drawn below 25°), so there the band moves down the side; at most
+# as steeply as that underside leaves the footprint too (`shoulder_rise`)
 ARM_RISE = math.sin(math.radians(25.0))
 ARM_GROWTH = 1.2  # and widens 1.2 times per try until it holds ``min_faces``
 ARM_SLAB = 0.1  # half the footprint's first y slab, of the band; its z slab as many metres
@@ -191,11 +192,20 @@ def create_egg(p: EggParams, bottom: float) -> Model:
     return model
 
 
-def arm_band(model: Model, egg: Selection) -> Selection:
+def shoulder_rise(arm: ArmSpec) -> float:
+    """The sine of the angle at which the ``arm``'s shoulder leaves a footprint across its
+    axis, at the least: the deltoid's distance from the root over its half-thickness (a
+    thick arm's short upper arm flares nearly flat along the egg: 13° drawn, where a side
+    rising 16° below the footprint ran into it)."""
+    along, half = arm.deltoid
+    return math.sin(math.atan2(along, half))
+
+
+def arm_band(model: Model, egg: Selection, rise: float) -> Selection:
     """The faces at `ARM_BAND` of the ``egg``'s height, the band moved down its side as
     far as it takes for the arm's slab (0.5 ± `ARM_SLAB` of the band) to end below the
     top of the faces along the egg's middle (across z's centre line, facing +x within
-    `ARM_FACING`) that rise at most `ARM_RISE`."""
+    `ARM_FACING`) that rise at most ``rise`` (a sine)."""
     lo, hi = egg.bounding_box()
     starts = model.offsets[:-1]
     y, z = model.vertices[model.corners, 1], model.vertices[model.corners, 2]
@@ -206,7 +216,7 @@ def arm_band(model: Model, egg: Selection) -> Selection:
         & (np.minimum.reduceat(z, starts) <= middle)
         & (np.maximum.reduceat(z, starts) >= middle)
         & (normals[:, 0] >= ARM_FACING)
-        & (normals[:, 1] <= ARM_RISE)
+        & (normals[:, 1] <= rise)
     )
     top = (np.maximum.reduceat(y, starts)[sideways].max() - lo[1]) / (hi[1] - lo[1])
     bottom, ceiling = ARM_BAND
@@ -227,7 +237,7 @@ def egg_and_footprints(p: EggParams) -> tuple[Model, dict, dict, float]:
     model = create_egg(p, bottom=p.leg_length)
     egg = model.selection("egg")
     n = p.min_faces
-    band = arm_band(model, egg)
+    band = arm_band(model, egg, min(ARM_RISE, shoulder_rise(p.arm)))
     # a compact patch facing sideways (not a slab at the widest x, which a taper moves
     # below the band), square in metres and widened in small steps: a footprint much
     # wider than the arm (a strip along a deep egg) pleats its rings as the arm narrows

@@ -109,8 +109,13 @@ class ArmSpec:
         first, a few millimetres out at fine levels, took most of the flare and lay
         along the parent's side (an egg's, bulging out below the footprint: 40-100
         pairs at levels 10-11)."""
-        deltoid = ARM.stations[ARM.names.index("deltoid")][1] * self.upper
-        return ring_lengths(self.lengths, ARM.stations, step, ARM_RINGS, band=deltoid)
+        return ring_lengths(self.lengths, ARM.stations, step, ARM_RINGS, band=self.deltoid[0])
+
+    @property
+    def deltoid(self) -> tuple[float, float]:
+        """The deltoid's distance from the root and its half-thickness in metres (`ARM`)."""
+        i = ARM.names.index("deltoid")
+        return ARM.stations[i][1] * self.upper, 0.5 * ARM.sides[i] * self.thickness
 
     def rings(self, step: float | None) -> tuple[int, ...]:
         """Extrusion rings of the upper arm, forearm and hand."""

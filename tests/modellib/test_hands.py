@@ -297,6 +297,11 @@ ARM_DRAWS = [
     ("egg_human", {"egg_width": 0.3062, "egg_height": 0.3809, "egg_depth": 0.5016,
                    "taper": 0.3117, "levels": 11, "min_faces": 9, "arm_length": 0.2629,
                    "arm_thickness": 0.1883, "smooth_levels": 1}),
+    # a thick arm's shoulder leaving its footprint at 13°, on an egg side rising 16° below
+    # it (8 pairs; `egg.shoulder_rise` moves the band down)
+    ("egg_human", {"egg_width": 0.8352, "egg_height": 0.7285, "egg_depth": 0.902,
+                   "taper": 0.4107, "levels": 11, "min_faces": 5, "arm_length": 0.3155,
+                   "arm_thickness": 0.17, "smooth_levels": 1}),
 ]  # fmt: skip
 
 
