@@ -102,8 +102,19 @@ class ArmSpec:
         return (self.upper, self.fore, self.palm)
 
     def ring_lengths(self, step: float | None) -> list[np.ndarray]:
-        """The upper arm's, forearm's and hand's rings (`ring_lengths`)."""
-        return ring_lengths(self.lengths, ARM.stations, step, ARM_RINGS)
+        """The upper arm's, forearm's and hand's rings (`ring_lengths`); the shoulder's
+        flare to the deltoid is one ring at every level, like the root band, when it
+        ends before the band (an upper arm under 5 `ROOT_BAND`): in rings of a step, the
+        first, a few millimetres out at fine levels, took most of the flare and lay
+        along the parent's side (an egg's, bulging out below the footprint: 40-100
+        pairs at levels 10-11)."""
+        return ring_lengths(self.lengths, ARM.stations, step, ARM_RINGS, band=self.deltoid[0])
+
+    @property
+    def deltoid(self) -> tuple[float, float]:
+        """The deltoid's distance from the root and its half-thickness in metres (`ARM`)."""
+        i = ARM.names.index("deltoid")
+        return ARM.stations[i][1] * self.upper, 0.5 * ARM.sides[i] * self.thickness
 
     def rings(self, step: float | None) -> tuple[int, ...]:
         """Extrusion rings of the upper arm, forearm and hand."""
