@@ -7,8 +7,10 @@ direction (the knuckles' refinement and most of the shaping):
 
 1. The knuckles are each palm's faces facing along the arm at its far end. Like
    Algorithm 4's toe region they are flat-subdivided (√2, smoothness 0: the surface
-   keeps its shape) until each finger's slab across them holds a face. The slabs
-   leave a gap on both sides (`KNUCKLE_GAP`), so no two fingers share a vertex.
+   keeps its shape) until each finger's slab across them holds a face (a one-face
+   end first with the palm's faces around it, `split_rims`, so that its rim does not
+   thin into slivers). The slabs leave a gap on both sides (`KNUCKLE_GAP`), so no two
+   fingers share a vertex.
 2. The four fingers of a hand are extruded together along the arm in
    `FINGER_RINGS` rings, then shaped with the curve tool: narrower and thinner
    towards the tips, and the tips on an arch (the middle finger longest).
@@ -51,6 +53,10 @@ END_CONES = ((0.5, 0.7), (0.5, 0.4), (1.0, 0.4), (1.0, 0.1))
 KNUCKLE_FACES = 64  # the knuckles' first refinement aims at this many faces (8 × 8 cells)
 KNUCKLE_GAP = 0.09  # of a finger's slab, off each side: the gap between two fingers
 KNUCKLE_BAND = (0.05, 0.95)  # the fingers' slab across the palm's thickness (y)
+# knuckles that `knuckle_levels` would refine by more levels than this (a one-face end)
+# first take `RIM_LEVELS` levels with the palm's faces around them (`split_rims`)
+THIN_LEVELS = 4
+RIM_LEVELS = 2  # even: every face lies flat on its parent face again
 # the thumb grows from the palm's wrist end: the faces in this fraction of its length whose
 # normals lie within this cone of the thumb's direction (the first pair that holds any;
 # a palm flaring steeply from a thick wrist leaves its sides facing back)
@@ -191,6 +197,40 @@ def refine_knuckles(model: Model, ends: Sequence[Selection], most: int) -> None:
             )
         model.subdivide(union, smoothness=0.0, levels=step)
         done += step
+
+
+def split_rims(
+    model: Model,
+    palms: Mapping[str, Selection],
+    ends: Mapping[str, Selection],
+    outs: Mapping[str, float],
+    keep: Sequence[Selection],
+) -> dict[str, Selection]:
+    """The knuckles (side -> the end of each of ``palms``) after `RIM_LEVELS` flat √2
+    levels together with the palm's faces around them (less ``keep``: the thumbs), taken
+    again by `palm_end`, when `knuckle_levels` would refine ``ends`` by more than
+    `THIN_LEVELS`; else ``ends``.
+
+    A level of the ends alone keeps their rims' edges and thins the faces along them to
+    a third: the rim of a one-face end refined five levels was a fan of slivers, and a
+    finger's root ring beside them folded once smoothed. With the faces around, the
+    rims' edges split instead.
+    """
+    if knuckle_levels(min(end.num_faces for end in ends.values())) <= THIN_LEVELS:
+        return dict(ends)
+    union = _union(list(ends.values()))
+    near = np.zeros(model.num_vertices, dtype=bool)
+    near[union.vertex_indices()] = True
+    union.release()
+    around = grouping.segment_any(near[model.corners], model.offsets)
+    inside = np.any([palm.face_mask() for palm in palms.values()], axis=0)
+    kept = np.any([sel.face_mask() for sel in keep], axis=0)
+    region = model.root.where(around & inside & ~kept)
+    model.subdivide(region, smoothness=0.0, levels=RIM_LEVELS)
+    region.release()
+    for end in ends.values():
+        end.release()
+    return {side: palm_end(palm, outs[side]) for side, palm in palms.items()}
 
 
 def _line(points: Sequence[Sequence[float]]) -> BSpline:
@@ -349,6 +389,7 @@ def create_hands(
         out = outs[side]
         ends[side] = palm_end(palm, out)
         thumbs[side] = thumb_footprint(palm, out, f"{names[side]}1", ends[side])
+    ends = split_rims(model, palms, ends, outs, list(thumbs.values()))
     refine_knuckles(model, list(ends.values()), max_refinements)
     fingers, roots = {}, {}
     for side, end in ends.items():
