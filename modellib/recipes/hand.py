@@ -7,10 +7,10 @@ direction (the knuckles' refinement and most of the shaping):
 
 1. The knuckles are each palm's faces facing along the arm at its far end. Like
    Algorithm 4's toe region they are flat-subdivided (√2, smoothness 0: the surface
-   keeps its shape) until each finger's slab across them holds a face (a one-face
-   end first with the palm's faces around it, `split_rims`, so that its rim does not
-   thin into slivers). The slabs leave a gap on both sides (`KNUCKLE_GAP`), so no two
-   fingers share a vertex.
+   keeps its shape) until each finger's slab across them holds a face (an end that
+   takes many levels first with the palm's faces around it, `split_rims`, so that its
+   rim does not thin into slivers). The slabs leave a gap on both sides
+   (`KNUCKLE_GAP`), so no two fingers share a vertex.
 2. The four fingers of a hand are extruded together along the arm in
    `FINGER_RINGS` rings, then shaped with the curve tool: narrower and thinner
    towards the tips, and the tips on an arch (the middle finger longest).
@@ -37,6 +37,7 @@ from ..curves import BSpline
 from ..errors import ParameterError, ThresholdNotReachedError
 from ..model import Model
 from ..selection import Selection
+from .blocks import patch_of
 from .shaping import AXIS, DEGREE, off_root, shape_side
 
 NUM_FINGERS = 5
@@ -53,8 +54,9 @@ END_CONES = ((0.5, 0.7), (0.5, 0.4), (1.0, 0.4), (1.0, 0.1))
 KNUCKLE_FACES = 64  # the knuckles' first refinement aims at this many faces (8 × 8 cells)
 KNUCKLE_GAP = 0.09  # of a finger's slab, off each side: the gap between two fingers
 KNUCKLE_BAND = (0.05, 0.95)  # the fingers' slab across the palm's thickness (y)
-# knuckles that `knuckle_levels` would refine by more levels than this (a one-face end)
-# first take `RIM_LEVELS` levels with the palm's faces around them (`split_rims`)
+# knuckles that `refine_knuckles` would refine by more levels than this (a one-face end,
+# a flat diamond) first take `RIM_LEVELS` levels with the palm's faces around them
+# (`split_rims`)
 THIN_LEVELS = 4
 RIM_LEVELS = 2  # even: every face lies flat on its parent face again
 # the thumb grows from the palm's wrist end: the faces in this fraction of its length whose
@@ -179,17 +181,17 @@ def largest_pieces(model: Model, sels: Sequence[Selection]) -> list[np.ndarray]:
     return pieces
 
 
-def refine_knuckles(model: Model, ends: Sequence[Selection], most: int) -> None:
+def refine_knuckles(model: Model, ends: Sequence[Selection], most: int) -> int:
     """Flat-subdivide the knuckles ``ends`` together (Algorithm 4's loop) until each of
     their finger slabs holds a face: first by `knuckle_levels` at once, then one level
-    at a time, at most ``most`` levels in all."""
+    at a time, at most ``most`` levels in all. Returns the levels."""
     union = _union(ends)
     levels = min(most, knuckle_levels(min(end.num_faces for end in ends)))
     done = 0
     while True:
         if all(slab_counts(model, end).min() >= 1 for end in ends):
             union.release()
-            return
+            return done
         step = levels if done == 0 and levels else 1
         if done + step > most:
             raise ThresholdNotReachedError(
@@ -199,24 +201,37 @@ def refine_knuckles(model: Model, ends: Sequence[Selection], most: int) -> None:
         done += step
 
 
+def levels_alone(model: Model, end: Selection, most: int) -> int:
+    """The levels `refine_knuckles` takes the knuckles ``end`` alone to (at most
+    ``most``), tried on their patch (`blocks.patch_of`: the faces around come along, so
+    the refinement and the slabs' test are the model's)."""
+    patch, region, _ = patch_of(model, end)
+    return refine_knuckles(patch, [region], most)
+
+
 def split_rims(
     model: Model,
     palms: Mapping[str, Selection],
     ends: Mapping[str, Selection],
     outs: Mapping[str, float],
     keep: Sequence[Selection],
+    most: int,
 ) -> dict[str, Selection]:
     """The knuckles (side -> the end of each of ``palms``) after `RIM_LEVELS` flat √2
     levels together with the palm's faces around them (less ``keep``: the thumbs), taken
-    again by `palm_end`, when `knuckle_levels` would refine ``ends`` by more than
-    `THIN_LEVELS`; else ``ends``.
+    again by `palm_end`, when `refine_knuckles` (tried on each end's patch, at most
+    ``most`` levels) would refine an end alone by more than `THIN_LEVELS`; else ``ends``.
 
     A level of the ends alone keeps their rims' edges and thins the faces along them to
-    a third: the rim of a one-face end refined five levels was a fan of slivers, and a
-    finger's root ring beside them folded once smoothed. With the faces around, the
-    rims' edges split instead.
+    a third: the rim of a one-face end refined five levels, or of an egg's diamond end
+    refined seven, was a fan of slivers, and a finger's root ring beside them folded
+    once smoothed. With the faces around, the rims' edges split instead.
     """
-    if knuckle_levels(min(end.num_faces for end in ends.values())) <= THIN_LEVELS:
+    try:
+        levels = max(levels_alone(model, end, most) for end in ends.values())
+    except ThresholdNotReachedError:
+        levels = most + 1
+    if levels <= THIN_LEVELS:
         return dict(ends)
     union = _union(list(ends.values()))
     near = np.zeros(model.num_vertices, dtype=bool)
@@ -389,7 +404,7 @@ def create_hands(
         out = outs[side]
         ends[side] = palm_end(palm, out)
         thumbs[side] = thumb_footprint(palm, out, f"{names[side]}1", ends[side])
-    ends = split_rims(model, palms, ends, outs, list(thumbs.values()))
+    ends = split_rims(model, palms, ends, outs, list(thumbs.values()), max_refinements)
     refine_knuckles(model, list(ends.values()), max_refinements)
     fingers, roots = {}, {}
     for side, end in ends.items():

@@ -291,8 +291,9 @@ ARM_DRAWS = [
                    "egg_depth": 0.5812932694631316, "taper": 0.3197359682598167, "levels": 10,
                    "min_faces": 10, "arm_length": 0.9899514741730298,
                    "arm_thickness": 0.09901809126531269, "smooth_levels": 1}),
-    # a one-face palm end (a 3-cell torso) refined five levels alone: its rim thinned into
-    # fans of slivers, beside which finger 2 or 5 folded once smoothed (`hand.split_rims`)
+    # palm ends refined many levels alone: their rims thinned into fans of slivers, beside
+    # which finger 2 or 5 folded once smoothed (`hand.split_rims`); a one-face end (a
+    # 3-cell torso), five levels
     ("human", {"torso_cells": 3, "smooth_levels": 1}),
     ("human", {"height": 1.0, "heads_tall": 6.0, "leg_ratio": 0.4375, "torso_width": 2.0,
                "torso_depth": 1.0, "neck_length": 0.25, "head_width": 1.0, "head_depth": 1.0,
@@ -301,6 +302,11 @@ ARM_DRAWS = [
                "toe_length": 0.25, "waist": 1.0, "hips": 1.0, "buttocks": 0.0,
                "shoulder_slope": 0.0, "torso_cells": 3, "smooth_levels": 1, "smoothness": 0.5,
                "chest": 1.25}),
+    # an egg's palm end of a flat diamond (acute tips) and four corner faces: seven levels
+    # before the outer fingers' slabs held a face
+    ("egg_human", {"egg_width": 0.735, "egg_height": 0.9227, "egg_depth": 0.8936,
+                   "taper": 0.3969, "levels": 9, "min_faces": 5, "arm_length": 0.9813,
+                   "arm_thickness": 0.1345, "smooth_levels": 1}),
 ]  # fmt: skip
 
 
