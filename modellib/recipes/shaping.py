@@ -274,6 +274,33 @@ def section_extents(points: np.ndarray, across: np.ndarray) -> tuple[np.ndarray,
     return lows, highs
 
 
+def _stretch(
+    hull: np.ndarray, root: np.ndarray, q: np.ndarray, centre: np.ndarray, half: np.ndarray
+) -> dict[float, np.ndarray]:
+    """The first pass's stretch of each side (±1) of a section along its first cross
+    axis, at normalised lines ``q`` (n,) of the other: half the box's extent over the
+    section's reach past the centre there (``hull``: the section's hull (k, 2) in order,
+    ``centre``, ``half``: its box's, both (2,) along the two axes).
+
+    A footprint on a curved parent may not reach far across its box's centre line on
+    every line: such lines stretch at most 1/`MIN_REACH` times. And no line stretches
+    any of the ``root`` vertices (j, 2) on its side within the lines next to it past
+    the box: the stretch between lines is interpolated, and a section turned a little
+    off its box, touching the box's end line at a corner, stretched the vertices near
+    that line far past the box."""
+    lows, highs = section_extents(hull, centre[1] + q * half[1])
+    at = (root[:, 1] - centre[1]) / half[1]
+    before, after = np.concatenate([q[:1], q[:-1]]), np.concatenate([q[1:], q[-1:]])
+    near = (at >= before[:, None]) & (at <= after[:, None])  # (n, j): between its neighbours
+    stretch = {}
+    for sign, edge in ((1.0, highs), (-1.0, lows)):
+        reach = sign * (edge - centre[0])
+        past = sign * (root[:, 0] - centre[0])  # each root vertex's reach, moved when > 0
+        most = np.where(near & (past > 0), past, 0.0).max(axis=1)
+        stretch[sign] = half[0] / np.maximum(np.maximum(reach, most), MIN_REACH * half[0])
+    return stretch
+
+
 def round_sections(
     model: Model,
     part: Selection,
@@ -332,12 +359,11 @@ def round_sections(
         return
     m, o = _first_axis(spans, half)
     q = np.union1d(np.linspace(-1.0, 1.0, SECTION_POINTS), (-DISC_KINK, DISC_KINK))
-    lows, highs = section_extents(ring[:, [m, o]], centre[o] + q * half[o])
-    # (a footprint on a curved parent may not reach far across its box's centre line
-    # on every line: stretch such lines at most 1/MIN_REACH times)
-    reach = {1.0: highs - centre[m], -1.0: centre[m] - lows}
-    stretch = {k: 1.0 if turned else half[m] / np.maximum(r, MIN_REACH * half[m])
-               for k, r in reach.items()}  # fmt: skip
+    stretch = {1.0: 1.0, -1.0: 1.0}
+    if not turned:
+        axes = [m, o]
+        points = model.vertices[root][:, axes]
+        stretch = _stretch(ring[:, axes], points, q, centre[axes], half[axes])
     slabs = _slabs(model, part, np.clip(distance / blend, 0.0, 1.0))
     for step, (moved, across) in enumerate(((m, o), (o, m))):
         previous = {1.0: np.ones_like(q), -1.0: np.ones_like(q)}

@@ -305,6 +305,19 @@ def test_a_big_ankle_rises_gently_into_the_rounded_shin():
     test_feet_meet_nothing_and_share_no_position("human", values)
 
 
+def test_a_narrow_tall_eggs_shin_stays_clear_of_its_heel():
+    """A leg's footprint on the curve of a narrow egg's base is a square turned a little
+    off its box; rounding stretched the corners beside the box's end lines far past
+    it, ears down the whole leg, and the shin's back folded into the heel once
+    smoothed (6 pairs)."""
+    values = dict(
+        egg_width=0.2047, egg_height=0.8141, egg_depth=0.3117, taper=0.472, levels=10,
+        min_faces=12, leg_length=0.7416, leg_thickness=0.05724, foot_length=0.3453,
+        num_toes=1, toe_threshold=55, toe_length=0.03592, smooth_levels=1,
+    )  # fmt: skip
+    test_feet_meet_nothing_and_share_no_position("egg_human", values)
+
+
 @settings(max_examples=8, deadline=None)
 @given(
     levels=st.integers(8, 11),

@@ -23,8 +23,8 @@ from modellib.errors import EmptySelectionError, ParameterError
 from modellib.recipes import egg
 from modellib.recipes.blocks import ring_faces
 from modellib.recipes.outlines import LEG
-from modellib.recipes.parts import LegSpec, create_leg, select_at_least
-from modellib.recipes.shaping import profile, square_diamond
+from modellib.recipes.parts import LegSpec, create_leg, grow_limb, select_at_least
+from modellib.recipes.shaping import profile, round_sections, square_diamond
 from modellib.recipes.torso import create_torso, torso_grid
 
 FAST = settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -270,6 +270,23 @@ def test_a_diamond_prism_is_squared_and_a_box_prism_kept():
     square_diamond(box, box.select(), (0.0, -1.0, 0.0))
     # back on the box: the grid's positions again (turned a quarter within it)
     assert {tuple(v) for v in np.round(box.vertices, 9)} == {tuple(v) for v in np.round(before, 9)}
+
+
+def test_a_prism_turned_a_little_off_its_box_is_rounded_within_it():
+    # a square footprint turned 2° touches its box's end lines at one corner each: the
+    # stretch across those lines, interpolated, carried the corners beside them out to
+    # twice the box (an egg's leg, whose shin then folded into the heel: 6 pairs)
+    box = Model.box((0.3, 0.3, 0.3), cells=(6, 6, 6))
+    a = math.radians(2.0)
+    turn = np.eye(4)
+    turn[[0, 0, 2, 2], [0, 2, 0, 2]] = math.cos(a), math.sin(a), -math.sin(a), math.cos(a)
+    box.transform(turn)
+    footprint = box.select(x=(0.2, 0.8), y=(0.0, 0.01), z=(0.2, 0.8))
+    lo, hi = footprint.bounding_box()
+    limb = grow_limb(box, footprint, (0.0, -1.0, 0.0), ("leg",), [np.full(4, 0.1)])
+    round_sections(box, limb, limb, (0.0, -1.0, 0.0), blend=0.05)
+    v = box.vertices[limb.vertex_indices()][:, [0, 2]]
+    assert np.all(v >= lo[[0, 2]] - 1e-12) and np.all(v <= hi[[0, 2]] + 1e-12)
 
 
 def test_a_flat_tapered_egg_grows_its_arms_where_its_side_faces_sideways():
