@@ -70,6 +70,7 @@ THUMB_FRONT = ((0.7, 0.0), (1.0, 0.2))
 # holds a face (on a thick palm the front half reaches its underside), else its front half
 THUMB_SIDES = ((0.7, 1.0), (0.5, 1.0))
 THUMB_MIN_DOT = 0.3  # the thumb grows at least this steeply out of its footprint
+THUMB_FOLD = 0.7  # a footprint whose normals' mean is shorter is folded (they fan over 90°)
 TIP_WIDTH = 0.78  # a fingertip's width as a fraction of the finger's root
 TIP_THICKNESS = 0.72  # a fingertip's thickness as a fraction of the root
 THUMB_TIP = 0.5  # the thumb's tip thickness as a fraction of its root
@@ -325,10 +326,28 @@ def thumb_direction(out: float) -> np.ndarray:
 
 
 def thumb_footprint(palm: Selection, out: float, name: str, knuckles: Selection) -> Selection:
+    """The palm's faces near the wrist that face the thumb's way (`thumb_faces`), named
+    ``name``. A footprint folded over a ridge (`THUMB_FOLD`: the two front faces of a
+    coarse palm of diamond section, which span its whole height) is flat-subdivided by
+    two √2 levels (one level turns the faces by 45°, leaving one bent over the ridge)
+    and chosen again: extruded whole it made the palm's front wedge a thumb, whose root
+    folded once smoothed."""
+    faces = thumb_faces(palm, out, knuckles)
+    normals = palm.model.face_normals()[faces.face_indices()]
+    if np.linalg.norm(normals.mean(axis=0)) < THUMB_FOLD:
+        palm.model.subdivide(faces, smoothness=0.0, levels=2)
+        faces.release()
+        faces = thumb_faces(palm, out, knuckles)
+    named = palm.where(faces.face_mask(), name)
+    faces.release()
+    return named
+
+
+def thumb_faces(palm: Selection, out: float, knuckles: Selection) -> Selection:
     """The palm's faces near the wrist, at its front (`THUMB_SIDES`), that face the
-    thumb's way (named ``name``), less the ``knuckles``: at each try, those touching
-    neither the knuckles nor the forearm if any (a palm of many rings), so that the
-    thumb's root ring meets neither, else any.
+    thumb's way, less the ``knuckles``, their largest edge-connected piece: at each try,
+    those touching neither the knuckles nor the forearm if any (a palm of many rings),
+    so that the thumb's root ring meets neither, else any.
 
     Raises `ParameterError` when none of `THUMB_FOOTPRINTS`, nor `THUMB_FRONT` facing
     forward, holds any on either side.
@@ -345,10 +364,10 @@ def thumb_footprint(palm: Selection, out: float, name: str, knuckles: Selection)
         sel = (near & pool) - knuckles
         near.release()
         if sel.num_faces:
-            named = palm.where(largest_pieces(palm.model, [sel])[0], name)
+            piece = palm.where(largest_pieces(palm.model, [sel])[0])
             sel.release()
             clear.release()
-            return named
+            return piece
         sel.release()
     raise ParameterError("hand", "the palm has no face near the wrist for the thumb")
 
