@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.spatial import cKDTree
+from scipy.spatial import ConvexHull, cKDTree
 from solids import check_parts, check_solid
 
 from modellib import Model, grouping, recipes
@@ -329,6 +329,35 @@ def test_drawn_arms_do_not_intersect(recipe, values):
         if any(part in name for part in ("arm", *HAND_PARTS)):
             mask |= sel.face_mask()
     assert not mask[model.self_intersections()].any(), "an arm's faces intersect"
+
+
+# a footprint's side leaning a little (the egg's at its defaults; diagonal cells at level
+# 11): the line through the section's end crossed it at one point, was stretched fivefold to
+# the box, and the corner beside it went out with it into an ear (a ridge of them along the
+# default arm; 4 pairs at the shoulder: `shaping._stretch`)
+LEANING_FOOTPRINTS = [
+    {"smooth_levels": 0},
+    {"egg_width": 0.2883, "egg_height": 0.246, "egg_depth": 0.9855, "taper": 0.2229,
+     "levels": 11, "min_faces": 5, "arm_length": 0.2392, "arm_thickness": 0.0962,
+     "leg_length": 0.566, "leg_thickness": 0.1342, "foot_length": 0.112, "num_toes": 4,
+     "toe_threshold": 56, "toe_length": 0.0289, "smooth_levels": 0},
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("values", LEANING_FOOTPRINTS)
+def test_an_egg_shoulder_ring_is_convex(values):
+    model = recipes.build("egg_human", **values)
+    arm = model.selection("left_arm").face_mask()
+    sizes = model.face_sizes
+    inside, outside = (np.zeros(model.num_vertices, dtype=bool) for _ in range(2))
+    inside[model.corners[np.repeat(arm, sizes)]] = True
+    outside[model.corners[np.repeat(~arm, sizes)]] = True
+    x = model.vertices[:, 0]
+    first = inside & ~outside & np.isclose(x, x[inside & ~outside].min(), rtol=0, atol=1e-9)
+    section = model.vertices[first][:, 1:]
+    hull = ConvexHull(section)
+    depth = -(section @ hull.equations[:, :2].T + hull.equations[:, 2]).max(axis=1)
+    assert depth.max() < 0.01 * np.ptp(section, axis=0).max(), "the shoulder ring folds in"
 
 
 def test_an_egg_arm_footprint_of_diagonal_cells_is_one_piece():
