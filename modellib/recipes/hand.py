@@ -327,20 +327,53 @@ def thumb_direction(out: float) -> np.ndarray:
 
 def thumb_footprint(palm: Selection, out: float, name: str, knuckles: Selection) -> Selection:
     """The palm's faces near the wrist that face the thumb's way (`thumb_faces`), named
-    ``name``. A footprint folded over a ridge (`THUMB_FOLD`: the two front faces of a
-    coarse palm of diamond section, which span its whole height) is flat-subdivided by
-    two √2 levels (one level turns the faces by 45°, leaving one bent over the ridge)
-    and chosen again: extruded whole it made the palm's front wedge a thumb, whose root
-    folded once smoothed."""
+    ``name``, chosen again after `RIM_LEVELS` flat √2 levels:
+
+    - of the palm's faces touching the forearm (less the knuckles), when the footprint
+      touches it and faces the palm's top or bottom more than its front: a flaring palm
+      of two rings holds no face off the forearm in its first `THUMB_FOOTPRINTS` reach
+      but one on its underside, and the thumb grown from it, a plate under the palm,
+      its root ring on the wrist seam, folded once smoothed;
+    - of a footprint folded over a ridge (`THUMB_FOLD`: the two front faces of a coarse
+      palm of diamond section, which span its whole height; extruded whole it made the
+      palm's front wedge a thumb, whose root folded once smoothed). Still folded, its
+      faces within `THUMB_FOLD` of their mean normal are kept if any (their largest
+      piece): a short palm's front, not its top and bottom (whose wedge folded too; a
+      diamond's ridge, whose two sides both lie off the mean, is kept whole)."""
+    model = palm.model
     faces = thumb_faces(palm, out, knuckles)
-    normals = palm.model.face_normals()[faces.face_indices()]
-    if np.linalg.norm(normals.mean(axis=0)) < THUMB_FOLD:
-        palm.model.subdivide(faces, smoothness=0.0, levels=2)
+    inner = off_root(model, palm)
+    seam = faces - inner
+    normal = model.face_normals()[faces.face_indices()].mean(axis=0)
+    if seam.num_faces and abs(normal[1]) > normal[2]:
+        ring = (palm - inner) - knuckles
+        model.subdivide(ring, smoothness=0.0, levels=RIM_LEVELS)
+        ring.release()
         faces.release()
         faces = thumb_faces(palm, out, knuckles)
+    for sel in (seam, inner):
+        sel.release()
+    if _fold(faces) is not None:
+        model.subdivide(faces, smoothness=0.0, levels=RIM_LEVELS)
+        faces.release()
+        faces = thumb_faces(palm, out, knuckles)
+        mean = _fold(faces)
+        if mean is not None:
+            facing = palm.where(faces.face_mask() & (model.face_normals() @ mean >= THUMB_FOLD))
+            if facing.num_faces:
+                faces.release()
+                faces = palm.where(largest_pieces(model, [facing])[0])
+            facing.release()
     named = palm.where(faces.face_mask(), name)
     faces.release()
     return named
+
+
+def _fold(faces: Selection) -> np.ndarray | None:
+    """(3,) unit mean normal of ``faces`` when they are folded (`THUMB_FOLD`), else None."""
+    mean = faces.model.face_normals()[faces.face_indices()].mean(axis=0)
+    size = np.linalg.norm(mean)
+    return mean / size if size < THUMB_FOLD else None
 
 
 def thumb_faces(palm: Selection, out: float, knuckles: Selection) -> Selection:
