@@ -87,10 +87,13 @@ def next_in_segment(offsets: np.ndarray) -> np.ndarray:
 
 
 def reversed_segments(offsets: np.ndarray) -> np.ndarray:
-    """Return (C,) int64: the element order that reverses every segment in place
-    (a face's corners, so its orientation flips)."""
+    """Return (C,) int64: the element order that reverses every segment in place but keeps
+    its first element first (a face's corners: its orientation flips, and its fan
+    triangulation from corner 0 keeps its diagonals)."""
     ids = segment_ids(offsets)
-    return offsets[ids] + offsets[ids + 1] - 1 - np.arange(offsets[-1], dtype=np.int64)
+    start = offsets[ids]
+    size = offsets[ids + 1] - start
+    return start + (size - (np.arange(offsets[-1], dtype=np.int64) - start)) % size
 
 
 def segment_sum(values: np.ndarray, offsets: np.ndarray) -> np.ndarray:

@@ -58,6 +58,14 @@ def faces_of(model, name=None):
     return out
 
 
+def triangles_of(model, name, mirrored=False):
+    """The fan triangles of a part, as a set of sorted vertex-position triples."""
+    tris, owner = model.triangles()
+    points = model.vertices * ((-1.0, 1.0, 1.0) if mirrored else 1.0)
+    mask = model.selection(name).face_mask()[owner]
+    return {tuple(sorted(tuple(np.round(p, 9)) for p in points[t])) for t in tris[mask]}
+
+
 def assert_same_model(a, b):
     assert a.num_faces == b.num_faces and a.num_vertices == b.num_vertices
     assert list(a.selections) == list(b.selections) and a.hierarchy() == b.hierarchy()
@@ -83,6 +91,8 @@ def test_mirrored_copies_are_the_parts_grown_on_the_mirrored_footprints(lean, ce
     assert_same_model(copied, grown_each(model, feet, ["left_", "right_"], grow))
     names = {"left_leg": {}, "left_foot": {}, "right_leg": {}, "right_foot": {}}
     assert copied.hierarchy()["body"] == names
+    # the copy triangulates as the mirror image too: its quads keep their diagonals
+    assert triangles_of(copied, "right_leg") == triangles_of(copied, "left_leg", mirrored=True)
 
 
 def test_translated_copies_are_the_parts_grown_on_each_footprint():

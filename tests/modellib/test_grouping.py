@@ -51,10 +51,10 @@ def test_edge_ends_outside_the_nodes_are_refused():
 
 @settings(max_examples=100, deadline=None)
 @given(st.lists(st.integers(0, 6), max_size=12))
-def test_reversed_segments_reverse_each_segment_in_place(sizes):
+def test_reversed_segments_reverse_each_segment_keeping_its_first_element(sizes):
     offsets = sizes_to_offsets(np.array(sizes, dtype=np.int64))
     values = np.arange(offsets[-1]) * 10
     order = reversed_segments(offsets)
-    expected = [values[a:b][::-1] for a, b in itertools.pairwise(offsets)]
+    expected = [np.roll(values[a:b][::-1], 1) for a, b in itertools.pairwise(offsets)]
     assert np.array_equal(values[order], np.concatenate([[], *expected]).astype(np.int64))
     assert np.array_equal(order[order], np.arange(offsets[-1]))  # an involution
