@@ -47,13 +47,6 @@ def slider_ends(name: str) -> list[dict]:
     return ends + [{f: p[end]} for f, p in numeric.items() for end in ("minimum", "maximum")]
 
 
-#: issue 13's open cases: the slider ends that still intersect, by recipe (an end listed
-#: here that stops intersecting fails the test, so the list only shrinks)
-INTERSECTING_ENDS: dict[str, list[dict]] = {}
-#: recipes some drawn parameter sets of which still intersect (issue 13)
-INTERSECTING_DRAWS = {"egg_human", "human"}
-
-
 @pytest.mark.parametrize("name", NAMES)
 def test_defaults_build_a_closed_named_solid(name):
     model = recipes.build(name)
@@ -92,15 +85,7 @@ def test_drawn_parameters_build_valid_solids(name, data):
         assert model.num_faces <= recipe.estimate_faces(params)
 
 
-@pytest.mark.parametrize(
-    "name",
-    [
-        pytest.param(n, marks=pytest.mark.xfail(reason="issue 13: some draws still intersect"))
-        if n in INTERSECTING_DRAWS
-        else n
-        for n in NAMES
-    ],
-)
+@pytest.mark.parametrize("name", NAMES)
 @settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(data=st.data())
 def test_drawn_parameters_do_not_intersect_themselves(name, data):
@@ -110,13 +95,6 @@ def test_drawn_parameters_do_not_intersect_themselves(name, data):
     except ValidationError:
         assume(False)
     check_no_self_intersection(recipe.build(params))
-
-
-def end_cases(name: str) -> list:
-    """pytest params of every slider end of ``name``, the known intersecting ones marked."""
-    known = INTERSECTING_ENDS.get(name, [])
-    mark = pytest.mark.xfail(reason="issue 13: still intersects", strict=True)
-    return [pytest.param(name, v, marks=[mark] if v in known else []) for v in slider_ends(name)]
 
 
 @pytest.mark.parametrize(
@@ -135,7 +113,9 @@ def test_slider_ends_build_valid_solids_within_the_estimate(name, values):
         assert model.num_faces <= recipe.estimate_faces(params)
 
 
-@pytest.mark.parametrize(("name", "values"), [c for name in NAMES for c in end_cases(name)])
+@pytest.mark.parametrize(
+    ("name", "values"), [(name, values) for name in NAMES for values in slider_ends(name)]
+)
 def test_slider_ends_do_not_intersect_themselves(name, values):
     recipe = recipes.get(name)
     try:
