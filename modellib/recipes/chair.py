@@ -71,7 +71,9 @@ def seat_parts(p: ChairParams) -> tuple[Model, list[Selection], Selection | None
     )
     strip = None
     if p.back_height >= MIN_CELL:  # anything lower is a stool, not a sliver of a back
-        strip = seat.select(y=(0.99, 1.0), z=(0.0, p.back_thickness / p.seat_depth))
+        # the back's cut merges into a leg's cut up to MIN_CELL beyond it (`breakpoints`)
+        reach = (p.back_thickness + MIN_CELL) / p.seat_depth
+        strip = seat.select(y=(0.99, 1.0), z=(0.0, reach))
     return model, feet, strip
 
 

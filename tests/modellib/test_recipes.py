@@ -17,6 +17,7 @@ from solids import check_no_self_intersection, check_parts, check_solid
 from modellib import recipes
 from modellib.errors import ParameterError
 from modellib.recipes import UnknownRecipeError
+from modellib.recipes.blocks import MIN_CELL
 
 NAMES = recipes.names()
 
@@ -211,6 +212,18 @@ def test_table_matches_its_dimensions_and_face_count(length, width, height, segm
     )
     legs = [model.selection(f"leg_{i}").face_mask() for i in range(1, 5)]
     assert not np.any(np.sum(legs, axis=0) > 1), "legs overlap"
+
+
+@given(st.floats(-0.9, 0.9))
+def test_a_chair_back_as_thick_as_the_leg_inset_grows_from_the_merged_cell(offset):
+    # the back's cut within MIN_CELL of the inset's merges into it (`blocks.breakpoints`);
+    # drawn sets once built no back strip at all (EmptySelectionError)
+    inset = 0.0623
+    back = inset + offset * MIN_CELL
+    chair = recipes.build("chair", leg_inset=inset, back_thickness=back)
+    lo, hi = chair.selection("back").bounding_box()
+    assert hi[2] - lo[2] == pytest.approx(max(back, inset), abs=1e-12)
+    check_solid(chair)
 
 
 def test_chair_back_and_stool():
