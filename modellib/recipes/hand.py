@@ -18,9 +18,9 @@ direction (the knuckles' refinement and most of the shaping):
    and out in `FINGER_RINGS` rings and shaped thinner towards its tip.
 
 Finger 1 is the thumb, 2 the index finger (on the thumb's side, +z), 5 the little
-finger. The hands are made by the same calls with the direction ``out`` (+1 for the
-model's left, along +x; -1 for the right), or by one call whose curves are mirror
-symmetric, so they are mirror images with no mirroring step.
+finger. A hand is made along the direction ``out`` (+1 for the model's left, along
++x; -1 for the right); the human and egg human build the left one, and their right
+hand is its mirror image (`parts.create_limbs`).
 """
 
 from __future__ import annotations
