@@ -9,6 +9,9 @@ remember their bit) never go stale.
 from __future__ import annotations
 
 import numpy as np
+from numba import types
+
+from . import grouping
 
 WORD = 64
 """Bits per word of a label row."""
@@ -43,7 +46,7 @@ class LabelSet:
                     [self.bits, np.zeros((self.num_faces, 1), dtype=np.uint64)], axis=1
                 )
         faces = np.flatnonzero(faces) if faces.dtype == bool else faces  # indices scatter faster
-        self.bits[faces, bit // WORD] |= _BIT[bit % WORD]
+        _set(self.bits, np.ascontiguousarray(faces, dtype=np.int64), bit // WORD, _BIT[bit % WORD])
         return bit
 
     def release(self, bit: int) -> None:
@@ -55,7 +58,7 @@ class LabelSet:
         """(F,) bool faces carrying ``bit``; every face for None (the root)."""
         if bit is None:
             return np.ones(self.num_faces, dtype=bool)
-        return (self.bits[:, bit // WORD] & _BIT[bit % WORD]) != 0
+        return _has(self.bits, bit // WORD, _BIT[bit % WORD])
 
     def carry(self, parents: np.ndarray, policy: str = "union") -> None:
         """Relabel for new faces made from old ones.
@@ -73,3 +76,22 @@ class LabelSet:
     def extend(self, count: int) -> None:
         """Append ``count`` faces carrying no label."""
         self.bits = np.concatenate([self.bits, np.zeros((count, self.bits.shape[1]), np.uint64)])
+
+
+_WORDS = types.Array(types.uint64, 2, "C", readonly=True)
+
+
+@grouping.kernel(types.void(types.uint64[:, ::1], grouping.INDEX, types.int64, types.uint64))
+def _set(bits, faces, word, value):  # pragma: no cover - compiled
+    """Or ``value`` into ``bits[faces, word]`` (bits (F, W), faces (k,) indices)."""
+    for i in range(len(faces)):
+        bits[faces[i], word] |= value
+
+
+@grouping.kernel(types.boolean[::1](_WORDS, types.int64, types.uint64))
+def _has(bits, word, value):  # pragma: no cover - compiled
+    """(F,) bool the faces whose ``bits[:, word]`` (bits (F, W)) shares a bit with ``value``."""
+    out = np.empty(len(bits), np.bool_)
+    for f in range(len(bits)):
+        out[f] = (bits[f, word] & value) != 0
+    return out

@@ -243,6 +243,7 @@ def _region_twins(
 
 
 _SLOTS = types.Array(types.int32, 1, "C", readonly=True)
+_BLOCK = 64  # corners per block of `_count_buckets`' region-vertex test
 
 
 @grouping.kernel(
@@ -259,23 +260,30 @@ _SLOTS = types.Array(types.int32, 1, "C", readonly=True)
 def _count_buckets(corners, offsets, in_region, slot, start, split, touching):  # pragma: no cover
     """The one pass over the whole mesh: bucket sizes into ``start`` (zeros, then the
     bucket offsets), the region vertices also used by faces outside the region into
-    ``split`` and, into ``touching``, those faces with a half-edge at a region vertex."""
-    for f in range(len(in_region)):
-        lo, hi = offsets[f], offsets[f + 1]
-        if not in_region[f]:  # most faces: one slot read per corner, and no write
-            at = False
+    ``split`` and, into ``touching``, those faces with a half-edge at a region vertex.
+
+    The corners are read in blocks of `_BLOCK` by a vectorised test for a region vertex;
+    only the faces overlapping a block that has one are visited, in ascending order."""
+    f = 0  # the next face not yet visited
+    for block in range(0, len(corners), _BLOCK):
+        end = min(block + _BLOCK, len(corners))
+        hit = False
+        for c in range(block, end):
+            hit |= slot[corners[c]] >= 0
+        if not hit:
+            continue
+        f = max(f, np.searchsorted(offsets, block, side="right") - 1)
+        while f < len(in_region) and offsets[f] < end:
+            lo, hi = offsets[f], offsets[f + 1]
             for c in range(lo, hi):
-                at |= slot[corners[c]] >= 0
-            if not at:
-                continue
-            touching[f] = True
-        for c in range(lo, hi):
-            a, b = corners[c], corners[c + 1 if c + 1 < hi else lo]
-            if slot[a] < 0 and slot[b] < 0:
-                continue
-            if not in_region[f]:
-                split[a] |= slot[a] >= 0
-            start[_bucket(slot, a, b) + 1] += 1
+                a, b = corners[c], corners[c + 1 if c + 1 < hi else lo]
+                if slot[a] < 0 and slot[b] < 0:
+                    continue
+                if not in_region[f]:
+                    touching[f] = True
+                    split[a] |= slot[a] >= 0
+                start[_bucket(slot, a, b) + 1] += 1
+            f += 1
     for i in range(len(start) - 1):
         start[i + 1] += start[i]
 
