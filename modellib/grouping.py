@@ -13,6 +13,7 @@ this module is imported, and cache their machine code on disk.
 
 from __future__ import annotations
 
+import ctypes
 import math
 
 import numpy as np
@@ -64,6 +65,33 @@ def empty(shape: int | tuple[int, ...], dtype: type = np.int64) -> np.ndarray:
 @kernel(types.uint8[::1](types.int64))
 def _bytes(size):  # pragma: no cover - compiled
     return np.empty(size, np.uint8)
+
+
+RETAINED_BYTES = 1 << 30
+"""What glibc's malloc keeps of freed memory for reuse (see `keep_freed_pages`)."""
+
+
+def keep_freed_pages() -> bool:
+    """Have glibc's malloc serve arrays up to `RETAINED_BYTES` from its heap and keep up to
+    that much freed memory there, instead of mapping every large array afresh.
+
+    A kernel's large outputs replace arrays of the same sizes freed one operation or one
+    model before; reusing their pages saves faulting every page in anew, about 0.4 ms
+    per MB of system time on the shared VM (a third of an extrusion's time at 100k
+    region faces). The price: freed memory goes back to the system only past that much
+    at the heap's top, so a process's footprint stays near its peak. Done once at
+    import, for the whole process; returns False where the C library is not glibc (the
+    default allocation stays).
+    """
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):
+        return False
+    m_trim_threshold, m_mmap_threshold = -1, -3  # <malloc.h>
+    return all(mallopt(option, RETAINED_BYTES) for option in (m_mmap_threshold, m_trim_threshold))
+
+
+keep_freed_pages()
 
 
 def sizes_to_offsets(sizes: np.ndarray) -> np.ndarray:
