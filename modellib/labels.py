@@ -66,12 +66,13 @@ class LabelSet:
         ``parents`` (F',) gives each new face its one source face, or (F', 2) two
         sources whose labels combine by ``policy``: ``"union"`` or ``"intersection"``.
         """
+        rows = self.bits.take  # take(axis=0) gathers rows twice as fast as fancy indexing
         if parents.ndim == 1:
-            self.bits = self.bits[parents]
+            self.bits = rows(parents, axis=0)
         elif policy == "union":
-            self.bits = self.bits[parents[:, 0]] | self.bits[parents[:, 1]]
+            self.bits = rows(parents[:, 0], axis=0) | rows(parents[:, 1], axis=0)
         else:
-            self.bits = self.bits[parents[:, 0]] & self.bits[parents[:, 1]]
+            self.bits = rows(parents[:, 0], axis=0) & rows(parents[:, 1], axis=0)
 
     def extend(self, count: int) -> None:
         """Append ``count`` faces carrying no label."""

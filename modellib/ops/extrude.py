@@ -372,13 +372,11 @@ def _fan_ids(nxt, twin, corners, local_corner, split):  # pragma: no cover - com
             node = succ
         for i in range(length):
             root[path[i]] = found
-    path[:] = 0  # now: 1 at each root, then the number of roots before each corner
+    n = 0  # now path[r] numbers each root r (root[r] == r) in ascending order
     for i in range(num):
-        if root[i] >= 0:
-            path[root[i]] = 1
-    n = 0
-    for i in range(num):
-        n, path[i] = n + path[i], n
+        if root[i] == i:
+            path[i] = n
+            n += 1
     for i in range(num):
         if root[i] >= 0:
             root[i] = path[root[i]]
