@@ -1,6 +1,7 @@
-"""`modellib.grouping`'s graph helpers against SciPy's."""
+"""`modellib.grouping`'s graph helpers against SciPy's, and its allocation policy."""
 
 import itertools
+import platform
 
 import numpy as np
 import pytest
@@ -9,7 +10,12 @@ from hypothesis import strategies as st
 from scipy.sparse import coo_array
 from scipy.sparse.csgraph import connected_components
 
-from modellib.grouping import connected_labels, reversed_segments, sizes_to_offsets
+from modellib.grouping import (
+    connected_labels,
+    keep_freed_pages,
+    reversed_segments,
+    sizes_to_offsets,
+)
 
 
 @st.composite
@@ -58,3 +64,7 @@ def test_reversed_segments_reverse_each_segment_keeping_its_first_element(sizes)
     expected = [np.roll(values[a:b][::-1], 1) for a, b in itertools.pairwise(offsets)]
     assert np.array_equal(values[order], np.concatenate([[], *expected]).astype(np.int64))
     assert np.array_equal(order[order], np.arange(offsets[-1]))  # an involution
+
+
+def test_keep_freed_pages_tunes_glibc_and_only_glibc():
+    assert keep_freed_pages() is (platform.libc_ver()[0] == "glibc")
