@@ -80,8 +80,8 @@ def keep_freed_pages() -> bool:
     per MB of system time on the shared VM (a third of an extrusion's time at 100k
     region faces). The price: freed memory goes back to the system only past that much
     at the heap's top, so a process's footprint stays near its peak. Done once at
-    import, for the whole process; returns False where the C library is not glibc (the
-    default allocation stays).
+    import, for the whole process; returns False where the C library is not glibc or
+    refuses a value (the default allocation stays).
     """
     try:
         mallopt = ctypes.CDLL(None).mallopt
