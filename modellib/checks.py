@@ -6,6 +6,8 @@ reports bad input the same way.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .errors import EmptySelectionError
@@ -19,9 +21,10 @@ def vector3(value: object, name: str, error: type[ValueError] = ValueError) -> n
         raise error(f"{name}: expected a 3-vector of numbers, got {value!r}") from None
     if v.shape != (3,):
         raise error(f"{name}: expected shape (3,), got {v.shape}")
-    if not np.isfinite(v).all():
+    x, y, z = v.tolist()  # three floats: Python's checks cost less than numpy's reductions
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
         raise error(f"{name}: must be finite, got {value!r}")
-    if not v.any():
+    if x == 0.0 and y == 0.0 and z == 0.0:
         raise error(f"{name}: must be non-zero")
     return v
 

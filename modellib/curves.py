@@ -51,7 +51,8 @@ class Curve:
         (n, 3) float64 points (or derivative vectors)
         """
         uu = np.asarray(u, dtype=np.float64)
-        if not ((uu >= 0.0) & (uu <= 1.0)).all():  # also rejects NaN
+        lo, hi = (np.minimum.reduce(uu, None), np.maximum.reduce(uu, None)) if uu.size else (0, 0)
+        if not (lo >= 0.0 and hi <= 1.0):  # also rejects NaN
             raise ValueError("u: curve parameters must be finite and lie in [0, 1]")
         count(nu, "nu", 0)
         if nu > self.degree:

@@ -42,8 +42,11 @@ class LabelSet:
                 self.bits = np.concatenate(
                     [self.bits, np.zeros((self.num_faces, 1), dtype=np.uint64)], axis=1
                 )
-        faces = np.flatnonzero(faces) if faces.dtype == bool else faces  # indices scatter faster
-        self.bits[faces, bit // WORD] |= _BIT[bit % WORD]
+        if faces.dtype == bool:  # one masked pass over the column, no index array
+            column = self.bits[:, bit // WORD]
+            np.bitwise_or(column, _BIT[bit % WORD], out=column, where=faces)
+        else:
+            self.bits[faces, bit // WORD] |= _BIT[bit % WORD]
         return bit
 
     def release(self, bit: int) -> None:

@@ -223,6 +223,7 @@ class Model:
         if corners is not None:
             self._corners = _readonly(np.ascontiguousarray(corners, dtype=np.int64))
             self._offsets = _readonly(np.ascontiguousarray(offsets, dtype=np.int64))
+            self._sizes: np.ndarray | None = None
             self._topology: Topology | None = None
         self._normals: np.ndarray | None = None
 
@@ -255,8 +256,10 @@ class Model:
 
     @property
     def face_sizes(self) -> np.ndarray:
-        """(F,) int64 corners per face."""
-        return np.diff(self._offsets)
+        """(F,) int64 corners per face, read-only, cached until the faces change."""
+        if self._sizes is None:
+            self._sizes = _readonly(np.diff(self._offsets))
+        return self._sizes
 
     @property
     def labels(self) -> LabelSet:

@@ -65,8 +65,9 @@ class Selection:
         labels = self._model.labels
         self._bit: int | None = labels.allocate(faces)
         if name is None:
+            if parent._anonymous_children is None:
+                parent._anonymous_children = weakref.WeakSet()
             parent._anonymous_children.add(self)
-            self._finalizer = weakref.finalize(self, labels.release, self._bit)
         else:
             parent._named_children.append(self)
             root._named[name] = self
@@ -88,7 +89,7 @@ class Selection:
         self.parent = parent
         self._root = root
         self._named_children: list[Selection] = []
-        self._anonymous_children: weakref.WeakSet[Selection] = weakref.WeakSet()
+        self._anonymous_children: weakref.WeakSet[Selection] | None = None  # made on first use
         self._order = next(_creation_order)
 
     # ---- identity and hierarchy ------------------------------------------------
@@ -109,7 +110,7 @@ class Selection:
     @property
     def children(self) -> list[Selection]:
         """Live child selections, named and anonymous, in creation order."""
-        kids = [*self._named_children, *self._anonymous_children]
+        kids = [*self._named_children, *(self._anonymous_children or ())]
         return sorted(kids, key=lambda s: s._order)
 
     def __repr__(self) -> str:
@@ -134,8 +135,13 @@ class Selection:
         if self.name is not None or self.is_root:
             raise SelectionError("only anonymous selections can be released")
         if self._bit is not None:
-            self._finalizer()
+            self._model.labels.release(self._bit)
             self._bit = None
+
+    def __del__(self) -> None:
+        """An anonymous selection's label bit returns to the store when the selection dies."""
+        if getattr(self, "_bit", None) is not None and self.name is None:
+            self._model.labels.release(self._bit)
 
     # ---- membership --------------------------------------------------------------
 

@@ -15,6 +15,7 @@ Only the ê1 coordinate of a vertex changes; topology and labels never do.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -163,25 +164,23 @@ def shape_to_curve(
     vids = np.flatnonzero(used)
     s, h = np.stack([e1, e2]) @ points[vids].T  # (2, n): contiguous rows
 
-    u = np.union1d(np.linspace(0.0, 1.0, int(samples) + 1), curve.breaks)
+    u = _parameters(int(samples), curve.breaks)
     polyline = curve(u)
     cs, ch = polyline @ e1, polyline @ e2
-    if max(np.ptp(cs), np.ptp(ch)) <= 1e-12 * np.abs(polyline).max():
+    (s_lo, h_lo, cs_lo, ch_lo), (s_hi, h_hi, cs_hi, ch_hi) = _extremes(s, h, cs, ch)
+    if max(cs_hi - cs_lo, ch_hi - ch_lo) <= 1e-12 * np.abs(polyline).max():
         raise DegenerateCurveError(
             "curve: projects to a single point on the plane perpendicular to projection"
         )
-    extent = max(
-        max(s.max(), cs.max()) - min(s.min(), cs.min()),
-        max(h.max(), ch.max()) - min(h.min(), ch.min()),
-    )
+    extent = max(max(s_hi, cs_hi) - min(s_lo, cs_lo), max(h_hi, ch_hi) - min(h_lo, ch_lo))
     eps = tol * extent
     if centre is None:
-        centre = 0.5 * (s.min() + s.max())
+        centre = 0.5 * (s_lo + s_hi)
     elif not (isinstance(centre, (int, float, np.floating)) and math.isfinite(centre)):
         raise ValueError(f"centre: expected a finite number or None, got {centre!r}")
     sigma = _side(side, e1, cs, centre, extent)
 
-    s_ext = s.max() if sigma > 0 else s.min()
+    s_ext = s_hi if sigma > 0 else s_lo
     if vertices == "facing":
         chosen = _facing(points, corners, offsets, mask, vids, centre, sigma, e1, eps)
     elif vertices == "extreme":
@@ -215,6 +214,25 @@ def shape_to_curve(
         max_displacement=float(np.abs(target - s[chosen]).max()) if len(chosen) else 0.0,
     )
     return ShapeResult(_moved(points, vids[chosen], target, s[chosen], e1), report)
+
+
+@functools.lru_cache(maxsize=64)
+def _grid(samples: int) -> np.ndarray:
+    """(samples + 1,) read-only equally spaced parameters from 0 to 1."""
+    grid = np.linspace(0.0, 1.0, samples + 1)
+    grid.flags.writeable = False
+    return grid
+
+
+def _parameters(samples: int, breaks: np.ndarray) -> np.ndarray:
+    """(M + 1,) ascending polyline parameters: the grid of ``samples`` and the ``breaks``."""
+    grid = _grid(samples)
+    return np.unique(np.concatenate([grid, breaks])) if len(breaks) else grid
+
+
+def _extremes(*rows: np.ndarray) -> tuple[list[float], list[float]]:
+    """The minimum and maximum of each of the 1-D ``rows``, as floats."""
+    return [float(np.minimum.reduce(r)) for r in rows], [float(np.maximum.reduce(r)) for r in rows]
 
 
 def _check_options(
@@ -319,7 +337,7 @@ def _side(side: object, e1: np.ndarray, cs: np.ndarray, centre: float, extent: f
     if side is not None:
         v = vector3(side, "side", CurveError)
         along = float(v @ e1)
-        if abs(along) <= 1e-9 * np.linalg.norm(v):
+        if abs(along) <= 1e-9 * math.hypot(*v.tolist()):
             raise CurveError("side: must not be perpendicular to displacement")
         return math.copysign(1.0, along)
     offset = float(cs.mean() - centre)
