@@ -196,10 +196,9 @@ def shape_to_curve(
 
     height = h[chosen]
     if method == "polyline":
-        seg = _polyline_segments(cs, ch, height, query, eps)
+        coef_s, coef_h = _coefficients(curve, u, cs, ch, e1, e2)
+        seg, target = _polyline_crossings(cs, ch, coef_s, coef_h, height, query, float(eps))
         hit = seg >= 0
-        target = np.empty(len(chosen))
-        target[hit] = _refine(curve, u, cs, ch, e1, e2, seg[hit], height[hit], eps)
     else:
         hit, target = _recursive(curve, e1, e2, height, query, eps)
 
@@ -390,37 +389,6 @@ def _facing(
     return np.flatnonzero(on[vids])
 
 
-def _polyline_segments(
-    cs: np.ndarray, ch: np.ndarray, height: np.ndarray, query: np.ndarray, eps: float
-) -> np.ndarray:
-    """For each horizontal line, the crossed polyline segment nearest its query point.
-
-    Parameters
-    ----------
-    cs, ch : (M + 1,) polyline coordinates along ê1 and ê2
-    height : (N,) line heights
-    query : (N,) ê1 coordinate the crossing should be nearest to
-    eps : height tolerance; a segment spans [min h - eps, max h + eps]; horizontal
-        segments are skipped (their ends are shared with crossing neighbours)
-
-    Returns
-    -------
-    (N,) int64 segment index, -1 where the line crosses no segment. A segment that
-    truly spans the height beats one within ε of it; ties go to the lowest index.
-    """
-    order = np.argsort(height, kind="stable")
-    penalty = 1.0 + 2.0 * (query.max(initial=cs.max()) - query.min(initial=cs.min()))
-    return _nearest_crossings(
-        np.ascontiguousarray(cs, dtype=np.float64),
-        np.ascontiguousarray(ch, dtype=np.float64),
-        np.ascontiguousarray(height, dtype=np.float64),
-        np.ascontiguousarray(query, dtype=np.float64),
-        order,
-        float(eps),
-        float(penalty),
-    )
-
-
 _LINE = types.Array(types.float64, 1, "C", readonly=True)
 
 
@@ -428,8 +396,16 @@ _LINE = types.Array(types.float64, 1, "C", readonly=True)
     grouping.OUT_INDEX(_LINE, _LINE, _LINE, _LINE, grouping.INDEX, types.float64, types.float64)
 )
 def _nearest_crossings(cs, ch, height, query, order, eps, penalty):  # pragma: no cover
-    """`_polyline_segments` over the lines ``order`` sorts by height: each segment visits
-    the run of heights it spans (binary search), so the work is the crossings' count."""
+    """For each horizontal line, the crossed polyline segment nearest its query point.
+
+    cs, ch (M + 1,) are the polyline's coordinates along ê1 and ê2; height (N,) the
+    lines' heights, query (N,) the ê1 coordinate each crossing should be nearest to,
+    ``order`` (N,) the lines sorted by height. A segment spans [min h - eps, max h +
+    eps]; horizontal segments are skipped (their ends are shared with crossing
+    neighbours). Each segment visits the run of heights it spans (binary search), so
+    the work is the crossings' count. Returns (N,) int64 segment index, -1 where the
+    line crosses no segment; a segment that truly spans the height beats one within ε
+    of it (by ``penalty``); ties go to the lowest index."""
     n = len(height)
     sorted_h = np.empty(n)
     for i in range(n):
@@ -456,45 +432,23 @@ def _nearest_crossings(cs, ch, height, query, order, eps, penalty):  # pragma: n
     return seg
 
 
-def _horner(coef: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Evaluate polynomials ``sum_m coef[m] t^m``; coef (d + 1, N), t (N,)."""
-    value = coef[-1].copy()
-    for row in coef[-2::-1]:
-        value *= t
-        value += row
-    return value
+def _coefficients(
+    curve: Curve, u: np.ndarray, cs: np.ndarray, ch: np.ndarray, e1: np.ndarray, e2: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each polyline segment's polynomial along ê1 and ê2: two (d + 1, M) arrays whose
+    row m holds the coefficients of t^m, t = (u - u_j)/(u_{j+1} - u_j) in [0, 1].
 
-
-def _refine(
-    curve: Curve,
-    u: np.ndarray,
-    cs: np.ndarray,
-    ch: np.ndarray,
-    e1: np.ndarray,
-    e2: np.ndarray,
-    seg: np.ndarray,
-    height: np.ndarray,
-    eps: float,
-) -> np.ndarray:
-    """ê1 coordinate where the exact curve reaches ``height`` (N,) inside segment ``seg`` (N,).
-
-    No segment straddles a break, so on segment j the curve is one polynomial; its
-    Taylor expansion at u_j in t = (u - u_j)/(u_{j+1} - u_j) in [0, 1] is exact and
-    well conditioned. The sign change of g(t) = h(t) - height is bisected until every
-    bracket is straight, i.e. g at its midpoint is within ε/100 of the chord through its
-    ends; the last bracket is then interpolated linearly, which leaves the moved point
-    about that close to the curve. A line within ε of the segment but not truly
-    crossing it takes the nearer end.
+    No segment straddles a break, so on segment j the curve is one polynomial and its
+    Taylor expansion at u_j is exact and well conditioned.
     """
     width = np.diff(u)
-    coef_s = np.empty((curve.degree + 1, len(width)))  # row m: coefficient of t^m per segment
+    coef_s = np.empty((curve.degree + 1, len(width)))
     coef_h = np.empty_like(coef_s)
     coef_s[0], coef_h[0] = cs[:-1], ch[:-1]
     for m in range(1, curve.degree + 1):
         derivative = curve(u[:-1], nu=m) * (width**m / math.factorial(m))[:, None]
         coef_s[m], coef_h[m] = derivative @ e1, derivative @ e2
-    t = _crossing_parameters(np.ascontiguousarray(coef_h), ch, seg, height, 0.01 * eps)
-    return _horner(coef_s[:, seg], t)
+    return coef_s, coef_h
 
 
 _COEFFICIENTS = types.Array(types.float64, 2, "C", readonly=True)
@@ -549,6 +503,41 @@ def _crossing_parameters(coef, ch, seg, height, goal):  # pragma: no cover - com
             frac = -g_lo[i] / span if span != 0 else 0.5
             t[i] = lo[k] + w * min(max(frac, 0.0), 1.0)
     return t
+
+
+@grouping.kernel(
+    types.Tuple((grouping.OUT_INDEX, types.float64[::1]))(
+        _LINE, _LINE, _COEFFICIENTS, _COEFFICIENTS, _LINE, _LINE, types.float64
+    )
+)
+def _polyline_crossings(cs, ch, coef_s, coef_h, height, query, eps):  # pragma: no cover
+    """Where horizontal lines cross the curve: ``(seg (N,), target (N,))``.
+
+    ``seg`` is each line's polyline segment (`_nearest_crossings`, for the lines'
+    heights (N,) and query points (N,); -1 where it crosses none) and ``target`` the
+    ê1 coordinate where the exact curve reaches the height inside it (NaN where
+    ``seg`` is -1). The sign change of g(t) = h(t) - height is bisected on the
+    segment's polynomial, ``coef_h`` (d + 1, M) from `_coefficients`, until every
+    bracket is straight (`_crossing_parameters`, to ε/100 of the chord), which leaves
+    the moved point about that close to the curve; ``coef_s`` gives its ê1 coordinate.
+    A line within ε of the segment but not truly crossing it takes the nearer end.
+    """
+    order = np.argsort(height, kind="mergesort")  # stable, as numpy's "stable"
+    reach_hi, reach_lo = cs.max(), cs.min()
+    for x in query:
+        reach_hi, reach_lo = max(reach_hi, x), min(reach_lo, x)
+    seg = _nearest_crossings(cs, ch, height, query, order, eps, 1.0 + 2.0 * (reach_hi - reach_lo))
+    hits = np.flatnonzero(seg >= 0)
+    on = seg[hits]
+    t = _crossing_parameters(coef_h, ch, on, height[hits], 0.01 * eps)
+    degree = coef_s.shape[0] - 1
+    target = np.full(len(seg), np.nan)
+    for k in range(len(hits)):
+        value = coef_s[degree, on[k]]
+        for m in range(degree - 1, -1, -1):
+            value = value * t[k] + coef_s[m, on[k]]
+        target[hits[k]] = value
+    return seg, target
 
 
 def _chord(

@@ -267,7 +267,7 @@ def test_curve_end_heights_are_inclusive_within_tolerance():
 
 
 def nearest_crossings_by_brute_force(cs, ch, height, query, eps):
-    """Every (line, segment) pair at once: the spec of `_polyline_segments`."""
+    """Every (line, segment) pair at once: the spec of `_polyline_crossings`' segments."""
     h0, h1 = ch[:-1], ch[1:]
     spans = (np.minimum(h0, h1) - eps <= height[:, None]) & (
         height[:, None] <= np.maximum(h0, h1) + eps
@@ -290,12 +290,13 @@ def nearest_crossings_by_brute_force(cs, ch, height, query, eps):
 def test_polyline_crossings_match_every_pair_tried(polyline, lines):
     # integer grids (heights on the polyline's vertices, horizontal segments, ties) are
     # the hard cases; halves put lines between the vertices too
-    cs, ch = np.array(polyline, dtype=float).T
-    height, query = np.array(lines, dtype=float).T / 2
+    cs, ch = np.array(polyline, dtype=float).T.copy()
+    height, query = np.array(lines, dtype=float).T.copy() / 2
     eps = 1e-9
+    linear = [np.stack([c[:-1], np.diff(c)]) for c in (cs, ch)]  # the polyline itself
+    segments, _ = shape_op._polyline_crossings(cs, ch, *linear, height, query, eps)
     np.testing.assert_array_equal(
-        shape_op._polyline_segments(cs, ch, height, query, eps),
-        nearest_crossings_by_brute_force(cs, ch, height, query, eps),
+        segments, nearest_crossings_by_brute_force(cs, ch, height, query, eps)
     )
 
 
