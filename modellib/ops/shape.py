@@ -15,6 +15,7 @@ Only the ê1 coordinate of a vertex changes; topology and labels never do.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -163,25 +164,23 @@ def shape_to_curve(
     vids = np.flatnonzero(used)
     s, h = np.stack([e1, e2]) @ points[vids].T  # (2, n): contiguous rows
 
-    u = np.union1d(np.linspace(0.0, 1.0, int(samples) + 1), curve.breaks)
+    u = _parameters(int(samples), curve.breaks)
     polyline = curve(u)
     cs, ch = polyline @ e1, polyline @ e2
-    if max(np.ptp(cs), np.ptp(ch)) <= 1e-12 * np.abs(polyline).max():
+    (s_lo, h_lo, cs_lo, ch_lo), (s_hi, h_hi, cs_hi, ch_hi) = _extremes(s, h, cs, ch)
+    if max(cs_hi - cs_lo, ch_hi - ch_lo) <= 1e-12 * np.abs(polyline).max():
         raise DegenerateCurveError(
             "curve: projects to a single point on the plane perpendicular to projection"
         )
-    extent = max(
-        max(s.max(), cs.max()) - min(s.min(), cs.min()),
-        max(h.max(), ch.max()) - min(h.min(), ch.min()),
-    )
+    extent = max(max(s_hi, cs_hi) - min(s_lo, cs_lo), max(h_hi, ch_hi) - min(h_lo, ch_lo))
     eps = tol * extent
     if centre is None:
-        centre = 0.5 * (s.min() + s.max())
+        centre = 0.5 * (s_lo + s_hi)
     elif not (isinstance(centre, (int, float, np.floating)) and math.isfinite(centre)):
         raise ValueError(f"centre: expected a finite number or None, got {centre!r}")
     sigma = _side(side, e1, cs, centre, extent)
 
-    s_ext = s.max() if sigma > 0 else s.min()
+    s_ext = s_hi if sigma > 0 else s_lo
     if vertices == "facing":
         chosen = _facing(points, corners, offsets, mask, vids, centre, sigma, e1, eps)
     elif vertices == "extreme":
@@ -197,10 +196,9 @@ def shape_to_curve(
 
     height = h[chosen]
     if method == "polyline":
-        seg = _polyline_segments(cs, ch, height, query, eps)
+        coef_s, coef_h = _coefficients(curve, u, cs, ch, e1, e2)
+        seg, target = _polyline_crossings(cs, ch, coef_s, coef_h, height, query, float(eps))
         hit = seg >= 0
-        target = np.empty(len(chosen))
-        target[hit] = _refine(curve, u, cs, ch, e1, e2, seg[hit], height[hit], eps)
     else:
         hit, target = _recursive(curve, e1, e2, height, query, eps)
 
@@ -215,6 +213,25 @@ def shape_to_curve(
         max_displacement=float(np.abs(target - s[chosen]).max()) if len(chosen) else 0.0,
     )
     return ShapeResult(_moved(points, vids[chosen], target, s[chosen], e1), report)
+
+
+@functools.lru_cache(maxsize=64)
+def _grid(samples: int) -> np.ndarray:
+    """(samples + 1,) read-only equally spaced parameters from 0 to 1."""
+    grid = np.linspace(0.0, 1.0, samples + 1)
+    grid.flags.writeable = False
+    return grid
+
+
+def _parameters(samples: int, breaks: np.ndarray) -> np.ndarray:
+    """(M + 1,) ascending polyline parameters: the grid of ``samples`` and the ``breaks``."""
+    grid = _grid(samples)
+    return np.unique(np.concatenate([grid, breaks])) if len(breaks) else grid
+
+
+def _extremes(*rows: np.ndarray) -> tuple[list[float], list[float]]:
+    """The minimum and maximum of each of the 1-D ``rows``, as floats."""
+    return [float(np.minimum.reduce(r)) for r in rows], [float(np.maximum.reduce(r)) for r in rows]
 
 
 def _check_options(
@@ -319,7 +336,7 @@ def _side(side: object, e1: np.ndarray, cs: np.ndarray, centre: float, extent: f
     if side is not None:
         v = vector3(side, "side", CurveError)
         along = float(v @ e1)
-        if abs(along) <= 1e-9 * np.linalg.norm(v):
+        if abs(along) <= 1e-9 * math.hypot(*v.tolist()):
             raise CurveError("side: must not be perpendicular to displacement")
         return math.copysign(1.0, along)
     offset = float(cs.mean() - centre)
@@ -372,37 +389,6 @@ def _facing(
     return np.flatnonzero(on[vids])
 
 
-def _polyline_segments(
-    cs: np.ndarray, ch: np.ndarray, height: np.ndarray, query: np.ndarray, eps: float
-) -> np.ndarray:
-    """For each horizontal line, the crossed polyline segment nearest its query point.
-
-    Parameters
-    ----------
-    cs, ch : (M + 1,) polyline coordinates along ê1 and ê2
-    height : (N,) line heights
-    query : (N,) ê1 coordinate the crossing should be nearest to
-    eps : height tolerance; a segment spans [min h - eps, max h + eps]; horizontal
-        segments are skipped (their ends are shared with crossing neighbours)
-
-    Returns
-    -------
-    (N,) int64 segment index, -1 where the line crosses no segment. A segment that
-    truly spans the height beats one within ε of it; ties go to the lowest index.
-    """
-    order = np.argsort(height, kind="stable")
-    penalty = 1.0 + 2.0 * (query.max(initial=cs.max()) - query.min(initial=cs.min()))
-    return _nearest_crossings(
-        np.ascontiguousarray(cs, dtype=np.float64),
-        np.ascontiguousarray(ch, dtype=np.float64),
-        np.ascontiguousarray(height, dtype=np.float64),
-        np.ascontiguousarray(query, dtype=np.float64),
-        order,
-        float(eps),
-        float(penalty),
-    )
-
-
 _LINE = types.Array(types.float64, 1, "C", readonly=True)
 
 
@@ -410,8 +396,16 @@ _LINE = types.Array(types.float64, 1, "C", readonly=True)
     grouping.OUT_INDEX(_LINE, _LINE, _LINE, _LINE, grouping.INDEX, types.float64, types.float64)
 )
 def _nearest_crossings(cs, ch, height, query, order, eps, penalty):  # pragma: no cover
-    """`_polyline_segments` over the lines ``order`` sorts by height: each segment visits
-    the run of heights it spans (binary search), so the work is the crossings' count."""
+    """For each horizontal line, the crossed polyline segment nearest its query point.
+
+    cs, ch (M + 1,) are the polyline's coordinates along ê1 and ê2; height (N,) the
+    lines' heights, query (N,) the ê1 coordinate each crossing should be nearest to,
+    ``order`` (N,) the lines sorted by height. A segment spans [min h - eps, max h +
+    eps]; horizontal segments are skipped (their ends are shared with crossing
+    neighbours). Each segment visits the run of heights it spans (binary search), so
+    the work is the crossings' count. Returns (N,) int64 segment index, -1 where the
+    line crosses no segment; a segment that truly spans the height beats one within ε
+    of it (by ``penalty``); ties go to the lowest index."""
     n = len(height)
     sorted_h = np.empty(n)
     for i in range(n):
@@ -438,45 +432,23 @@ def _nearest_crossings(cs, ch, height, query, order, eps, penalty):  # pragma: n
     return seg
 
 
-def _horner(coef: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Evaluate polynomials ``sum_m coef[m] t^m``; coef (d + 1, N), t (N,)."""
-    value = coef[-1].copy()
-    for row in coef[-2::-1]:
-        value *= t
-        value += row
-    return value
+def _coefficients(
+    curve: Curve, u: np.ndarray, cs: np.ndarray, ch: np.ndarray, e1: np.ndarray, e2: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each polyline segment's polynomial along ê1 and ê2: two (d + 1, M) arrays whose
+    row m holds the coefficients of t^m, t = (u - u_j)/(u_{j+1} - u_j) in [0, 1].
 
-
-def _refine(
-    curve: Curve,
-    u: np.ndarray,
-    cs: np.ndarray,
-    ch: np.ndarray,
-    e1: np.ndarray,
-    e2: np.ndarray,
-    seg: np.ndarray,
-    height: np.ndarray,
-    eps: float,
-) -> np.ndarray:
-    """ê1 coordinate where the exact curve reaches ``height`` (N,) inside segment ``seg`` (N,).
-
-    No segment straddles a break, so on segment j the curve is one polynomial; its
-    Taylor expansion at u_j in t = (u - u_j)/(u_{j+1} - u_j) in [0, 1] is exact and
-    well conditioned. The sign change of g(t) = h(t) - height is bisected until every
-    bracket is straight, i.e. g at its midpoint is within ε/100 of the chord through its
-    ends; the last bracket is then interpolated linearly, which leaves the moved point
-    about that close to the curve. A line within ε of the segment but not truly
-    crossing it takes the nearer end.
+    No segment straddles a break, so on segment j the curve is one polynomial and its
+    Taylor expansion at u_j is exact and well conditioned.
     """
     width = np.diff(u)
-    coef_s = np.empty((curve.degree + 1, len(width)))  # row m: coefficient of t^m per segment
+    coef_s = np.empty((curve.degree + 1, len(width)))
     coef_h = np.empty_like(coef_s)
     coef_s[0], coef_h[0] = cs[:-1], ch[:-1]
     for m in range(1, curve.degree + 1):
         derivative = curve(u[:-1], nu=m) * (width**m / math.factorial(m))[:, None]
         coef_s[m], coef_h[m] = derivative @ e1, derivative @ e2
-    t = _crossing_parameters(np.ascontiguousarray(coef_h), ch, seg, height, 0.01 * eps)
-    return _horner(coef_s[:, seg], t)
+    return coef_s, coef_h
 
 
 _COEFFICIENTS = types.Array(types.float64, 2, "C", readonly=True)
@@ -531,6 +503,41 @@ def _crossing_parameters(coef, ch, seg, height, goal):  # pragma: no cover - com
             frac = -g_lo[i] / span if span != 0 else 0.5
             t[i] = lo[k] + w * min(max(frac, 0.0), 1.0)
     return t
+
+
+@grouping.kernel(
+    types.Tuple((grouping.OUT_INDEX, types.float64[::1]))(
+        _LINE, _LINE, _COEFFICIENTS, _COEFFICIENTS, _LINE, _LINE, types.float64
+    )
+)
+def _polyline_crossings(cs, ch, coef_s, coef_h, height, query, eps):  # pragma: no cover
+    """Where horizontal lines cross the curve: ``(seg (N,), target (N,))``.
+
+    ``seg`` is each line's polyline segment (`_nearest_crossings`, for the lines'
+    heights (N,) and query points (N,); -1 where it crosses none) and ``target`` the
+    ê1 coordinate where the exact curve reaches the height inside it (NaN where
+    ``seg`` is -1). The sign change of g(t) = h(t) - height is bisected on the
+    segment's polynomial, ``coef_h`` (d + 1, M) from `_coefficients`, until every
+    bracket is straight (`_crossing_parameters`, to ε/100 of the chord), which leaves
+    the moved point about that close to the curve; ``coef_s`` gives its ê1 coordinate.
+    A line within ε of the segment but not truly crossing it takes the nearer end.
+    """
+    order = np.argsort(height, kind="mergesort")  # stable, as numpy's "stable"
+    reach_hi, reach_lo = cs.max(), cs.min()
+    for x in query:
+        reach_hi, reach_lo = max(reach_hi, x), min(reach_lo, x)
+    seg = _nearest_crossings(cs, ch, height, query, order, eps, 1.0 + 2.0 * (reach_hi - reach_lo))
+    hits = np.flatnonzero(seg >= 0)
+    on = seg[hits]
+    t = _crossing_parameters(coef_h, ch, on, height[hits], 0.01 * eps)
+    degree = coef_s.shape[0] - 1
+    target = np.full(len(seg), np.nan)
+    for k in range(len(hits)):
+        value = coef_s[degree, on[k]]
+        for m in range(degree - 1, -1, -1):
+            value = value * t[k] + coef_s[m, on[k]]
+        target[hits[k]] = value
+    return seg, target
 
 
 def _chord(
