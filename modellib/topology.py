@@ -300,44 +300,48 @@ def _bad_edges(corners, next_corner, order, first, counts, scope):  # pragma: no
 
 
 def face_area_vectors(vertices: np.ndarray, corners: np.ndarray, offsets: np.ndarray) -> np.ndarray:
-    """Newell area vectors (F, 3): direction = outward normal, length = area (planar faces)."""
-    sizes = np.diff(offsets)
-    if len(sizes) and 3 <= sizes[0] <= _UNIFORM_SIZE and np.all(sizes == sizes[0]):
-        return _uniform_area_vectors(vertices, corners.reshape(len(sizes), int(sizes[0])))
-    nxt = grouping.next_in_segment(offsets)
-    cols = [vertices[:, i][corners] for i in range(3)]
-    after = [col[nxt] for col in cols]
-    out = np.empty((len(offsets) - 1, 3))
-    term, other = np.empty(len(corners)), np.empty(len(corners))
-    for i in range(3):  # component i of sum(p x q), one contiguous column at a time
-        j, k = (i + 1) % 3, (i + 2) % 3
-        np.multiply(cols[j], after[k], out=term)
-        term -= np.multiply(cols[k], after[j], out=other)
-        out[:, i] = grouping.segment_sum(term, offsets)
-    return 0.5 * out
+    """Newell area vectors (F, 3): direction = outward normal, length = area (planar faces).
 
-
-#: Largest face size `face_area_vectors` sums column by column on a (F, k) grid.
-_UNIFORM_SIZE = 8
-
-
-def _uniform_area_vectors(vertices: np.ndarray, grid: np.ndarray) -> np.ndarray:
-    """`face_area_vectors` of faces of one size k: ``grid`` (F, k) their corners' vertices.
-
-    Adds the k terms of each face in the order ``segment_sum`` does (the first,
-    then the rest in sequence), so the two paths agree to the last bit.
+    Each component is half the sum of its face's terms ``p x q`` (corner and next corner),
+    added as `grouping.segment_sum` adds them (zero for a face without corners).
     """
-    k = grid.shape[1]
-    cols = [[vertices[:, i][grid[:, j]] for j in range(k)] for i in range(3)]  # (3, k) of (F,)
-    out = np.empty((len(grid), 3))
-    for i in range(3):
-        a, b = cols[(i + 1) % 3], cols[(i + 2) % 3]
-        terms = [a[j] * b[(j + 1) % k] - b[j] * a[(j + 1) % k] for j in range(k)]
-        rest = terms[1]
-        for term in terms[2:]:
-            rest += term
-        out[:, i] = terms[0] + rest
-    return 0.5 * out
+    out = grouping.empty((len(offsets) - 1, 3), np.float64)
+    _area_vectors(
+        np.ascontiguousarray(vertices, dtype=np.float64),
+        np.ascontiguousarray(corners, dtype=np.int64),
+        np.ascontiguousarray(offsets, dtype=np.int64),
+        out,
+    )
+    return out
+
+
+@grouping.kernel(types.void(grouping.POINTS, grouping.INDEX, grouping.INDEX, types.float64[:, ::1]))
+def _area_vectors(vertices, corners, offsets, out):  # pragma: no cover - compiled
+    """``out`` (F, 3): `face_area_vectors` of ``vertices`` (V, 3) and CSR faces."""
+    buf = np.empty((3, 8))  # the face's corner positions, one row per coordinate
+    terms = np.empty(8)
+    for f in range(len(offsets) - 1):
+        lo, n = offsets[f], offsets[f + 1] - offsets[f]
+        if buf.shape[1] < n:
+            buf, terms = np.empty((3, n)), np.empty(n)
+        for c in range(n):
+            for k in range(3):
+                buf[k, c] = vertices[corners[lo + c], k]
+        for i in range(3):  # component i of sum(p x q): one product, then the other
+            a, b = buf[(i + 1) % 3], buf[(i + 2) % 3]
+            for c in range(n):
+                d = c + 1 if c + 1 < n else 0
+                terms[c] = a[c] * b[d] - b[c] * a[d]
+            if n == 0:
+                out[f, i] = 0.0
+                continue
+            if n <= 8:  # numpy's sum of a short run: the first, then the rest from -0.0
+                rest = -0.0
+                for c in range(1, n):
+                    rest += terms[c]
+            else:
+                rest = grouping.pairwise_sum(terms, 1, n - 1)
+            out[f, i] = 0.5 * (terms[0] + rest)
 
 
 def face_normals(vertices: np.ndarray, corners: np.ndarray, offsets: np.ndarray) -> np.ndarray:
