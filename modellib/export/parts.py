@@ -179,28 +179,35 @@ def split_parts(
     corners = np.ascontiguousarray(corners, dtype=np.int64)
     offsets = np.ascontiguousarray(offsets, dtype=np.int64)
     face_part = np.ascontiguousarray(face_part, dtype=np.int64)
-    area = np.ascontiguousarray(face_area_vectors(vertices, corners, offsets))
-    num = len(corners)
-    start = grouping.empty(len(vertices) + 1)
-    at, face, head, tail = (grouping.empty(num) for _ in range(4))
-    _corners_by_vertex(corners, offsets, start, at, face, head, tail)
-    piece, fan, is_root = grouping.empty(num), grouping.empty(num), np.zeros(num, dtype=bool)
-    _crease_pieces(start, at, face, head, tail, area, cos_crease, face_part, piece, fan, is_root)
-    vid, corner_vertex = tail, head  # reuse the (C,) buffers
-    vertex_counts, tri_counts = np.zeros((2, num_parts), dtype=np.int64)
-    n = _number_pieces(is_root, offsets, face_part, vid, vertex_counts, tri_counts)
-    source_vertex = grouping.empty(n)
-    positions, normals = grouping.empty((n, 3), np.float64), grouping.empty((n, 3), np.float64)
     vertices = np.ascontiguousarray(vertices, dtype=np.float64)
-    _piece_normals(
-        start, at, face, area, vertices, fan, piece, vid,
-        source_vertex, positions, normals, corner_vertex,
+    area = face_area_vectors(vertices, corners, offsets)
+    num = len(corners)
+    if num >= 1 << 31 or len(vertices) >= 1 << 31:  # the int32 rows overflow
+        raise ExportError(f"corners: {num} corners on {len(vertices)} vertices, 2**31 or more")
+    start, ring = grouping.empty(len(vertices) + 1), grouping.empty((num, 4), np.int32)
+    _corners_by_vertex(corners, offsets, start, ring)
+    # N <= C: only the first N rows of the piece buffers are touched (so resident)
+    corner_piece, piece_corner = grouping.empty(num, np.int32), grouping.empty(num)
+    piece_normals = grouping.empty((num, 3), np.float64)
+    vertex_counts, tri_counts = np.zeros((2, num_parts), dtype=np.int64)
+    n = _crease_pieces(
+        start, ring, area, cos_crease, face_part, corner_piece, piece_corner, piece_normals,
+        vertex_counts,
     )  # fmt: skip
-    del fan, vid, at, face, piece  # (C,): drop them before the triangles
+    del ring, start
+    vid, source_vertex = grouping.empty(n), grouping.empty(n)
+    positions, normals = grouping.empty((n, 3), np.float64), grouping.empty((n, 3), np.float64)
+    _number_pieces(
+        corners, offsets, face_part, vertices, corner_piece, piece_corner, piece_normals,
+        vertex_counts, vid, source_vertex, positions, normals, tri_counts,
+    )  # fmt: skip
+    del piece_corner, piece_normals
     triangle_offsets = grouping.sizes_to_offsets(tri_counts)
     triangles = grouping.empty((int(triangle_offsets[-1]), 3))
     triangle_face = grouping.empty(int(triangle_offsets[-1]))
-    _part_triangles(corner_vertex, offsets, face_part, triangle_offsets, triangles, triangle_face)
+    _part_triangles(
+        corner_piece, vid, offsets, face_part, triangle_offsets, triangles, triangle_face
+    )
     return PartMeshes(
         positions=positions,
         normals=normals,
@@ -244,13 +251,16 @@ def export_parts(
 _INDEX, _OUT = grouping.INDEX, grouping.OUT_INDEX
 _AREAS = grouping.POINTS
 _OUT_POINTS = types.float64[:, ::1]
+#: int32 rows and pieces (C < 2**31, as `split_parts` checks): half the memory traffic
+_RING, _OUT_RING = types.Array(types.int32, 2, "C", readonly=True), types.int32[:, ::1]
+_PIECES, _OUT_PIECES = types.Array(types.int32, 1, "C", readonly=True), types.int32[::1]
 
 
-@grouping.kernel(types.void(_INDEX, _INDEX, _OUT, _OUT, _OUT, _OUT, _OUT))
-def _corners_by_vertex(corners, offsets, start, at, face, head, tail):  # pragma: no cover
-    """Counting sort of the corners by vertex: ``at[start[v]:start[v + 1]]`` (``start``
-    (V + 1,), ``at`` (C,)) are vertex v's corners, ascending; at the same positions
-    ``face``, ``head`` and ``tail`` (C,) hold each one's face, next and previous vertex."""
+@grouping.kernel(types.void(_INDEX, _INDEX, _OUT, _OUT_RING))
+def _corners_by_vertex(corners, offsets, start, ring):  # pragma: no cover - compiled
+    """Counting sort of the corners by vertex: rows ``ring[start[v]:start[v + 1]]``
+    (``start`` (V + 1,), ``ring`` (C, 4)) are vertex v's corners, ascending, each row
+    (corner, its face, its next vertex, its previous vertex)."""
     start[:] = 0
     for c in range(len(corners)):
         start[corners[c] + 1] += 1
@@ -262,9 +272,9 @@ def _corners_by_vertex(corners, offsets, start, at, face, head, tail):  # pragma
         for c in range(s, e):
             i = fill[corners[c]]
             fill[corners[c]] += 1
-            at[i], face[i] = c, f
-            head[i] = corners[c + 1 if c + 1 < e else s]
-            tail[i] = corners[c - 1 if c > s else e - 1]
+            ring[i, 0], ring[i, 1] = c, f
+            ring[i, 2] = corners[c + 1 if c + 1 < e else s]
+            ring[i, 3] = corners[c - 1 if c > s else e - 1]
 
 
 @grouping.kernel(types.boolean(_AREAS, types.int64, types.int64, types.float64))
@@ -279,32 +289,18 @@ def _smooth(area, f, g, cos_crease):  # pragma: no cover - compiled
     return dot >= cos_crease * len_f * len_g
 
 
-#: Largest vertex valence whose half-edges `_twins_at` matches pair by pair.
+#: Largest vertex valence whose half-edges `_crease_pieces` matches pair by pair.
 _SCAN_VALENCE = 32
 
 
-@grouping.kernel(types.void(_INDEX, _INDEX, _OUT))
-def _twins_at(head, tail, partner):  # pragma: no cover - compiled
-    """For the k corners at one vertex v, with ``head`` and ``tail`` (k,) their next and
-    previous vertices: ``partner[:k]`` the corner whose face has the half-edge w -> v
-    opposite corner i's v -> w, where the edge {v, w} has exactly those two half-edges,
-    else -1. Pair by pair up to `_SCAN_VALENCE`, by sorting above it."""
-    k = len(head)
-    if k <= _SCAN_VALENCE:
-        for i in range(k):
-            same, opposite, partner[i] = 0, 0, -1
-            for m in range(k):
-                same += head[m] == head[i]
-                if tail[m] == head[i]:
-                    opposite += 1
-                    partner[i] = m
-            if same != 1 or opposite != 1:
-                partner[i] = -1
-        return
-    by_head, by_tail = np.sort(head), np.argsort(tail)
-    tails = tail[by_tail]
+@grouping.kernel(types.void(_RING, types.int64, types.int64, _OUT))
+def _pole_twins(ring, lo, k, partner):  # pragma: no cover - compiled
+    """`_crease_pieces`'s half-edge match at a vertex of valence k > `_SCAN_VALENCE`
+    (rows ``lo:lo + k`` of ``ring``), by sorting: ``partner[:k]``."""
+    by_head, by_tail = np.sort(ring[lo : lo + k, 2]), np.argsort(ring[lo : lo + k, 3])
+    tails = ring[lo : lo + k, 3][by_tail]
     for i in range(k):
-        w = head[i]
+        w = ring[lo + i, 2]
         same = np.searchsorted(by_head, w, side="right") - np.searchsorted(by_head, w)
         first = np.searchsorted(tails, w)
         opposite = np.searchsorted(tails, w, side="right") - first
@@ -312,34 +308,55 @@ def _twins_at(head, tail, partner):  # pragma: no cover - compiled
 
 
 @grouping.kernel(
-    types.void(
-        _INDEX, _INDEX, _INDEX, _INDEX, _INDEX, _AREAS, types.float64, _INDEX, _OUT, _OUT,
-        types.boolean[::1],
+    types.int64(
+        _INDEX, _RING, _AREAS, types.float64, _INDEX,
+        _OUT_PIECES, _OUT, _OUT_POINTS, _OUT,
     )
 )  # fmt: skip
 def _crease_pieces(
-    start, at, face, head, tail, area, cos_crease, face_part, piece, fan, is_root
+    start, ring, area, cos_crease, face_part, corner_piece, piece_corner, piece_normals, counts
 ):  # pragma: no cover - compiled
-    """At each position of `_corners_by_vertex`'s order: ``piece`` (C,) the root corner
-    of the corner's fan piece within its part, ``fan`` (C,) the position in its
-    vertex's run of its fan's root; ``is_root`` (C,) False in, True at piece roots.
+    """Cut the corners at each vertex (`_corners_by_vertex`'s ``start`` and ``ring``)
+    into pieces, the output vertices, numbered k = 0 .. N - 1 vertex by vertex; return N.
+
+    Out: ``corner_piece`` (C,) each corner's piece; ``piece_corner`` (N,) each piece's
+    root corner and ``piece_normals`` (N, 3) its unit normal (rows past N untouched);
+    ``counts`` (P,) zeros in, pieces per part out.
 
     Corner c at v (half-edge v -> w) is followed in its fan by the corner d at v
     whose face has the half-edge w -> v, when the edge {v, w} has exactly those two
     half-edges and their faces are `_smooth`. A closed fan is rooted at its smallest
-    corner, an open one at its last. Corners of the fan in another part than its
-    root's are rooted at the smallest corner of their (fan, part).
+    corner, an open one at its last. A fan's normal is the sum of its faces' area
+    vectors in corner order, divided by its length (``_FALLBACK_NORMAL`` for a zero
+    sum). The corners of a fan in one part are a piece, rooted at the fan's root if
+    it is in that part, else at their smallest corner.
     """
     most = 0
     for v in range(len(start) - 1):
         most = max(most, start[v + 1] - start[v])
-    scratch = np.empty((2, most), np.int64)
-    succ, root = scratch[0], scratch[1]
+    scratch = np.empty((4, most), np.int64)
+    succ, root, first, piece = scratch[0], scratch[1], scratch[2], scratch[3]
+    sums = np.empty((most, 3))
+    n = 0
     for v in range(len(start) - 1):
         lo, k = start[v], start[v + 1] - start[v]
-        _twins_at(head[lo : lo + k], tail[lo : lo + k], succ)
+        # succ[i]: the one (0 .. k - 1) whose face has the half-edge w -> v opposite
+        # corner i's v -> w, where the edge {v, w} has exactly those two half-edges,
+        # else -1; pair by pair here (a call per vertex costs more than the scan)
+        if k > _SCAN_VALENCE:
+            _pole_twins(ring, lo, k, succ)
+        for i in range(k if k <= _SCAN_VALENCE else 0):
+            same, opposite, succ[i] = 0, 0, -1
+            head = ring[lo + i, 2]
+            for m in range(k):
+                same += ring[lo + m, 2] == head
+                if ring[lo + m, 3] == head:
+                    opposite += 1
+                    succ[i] = m
+            if same != 1 or opposite != 1:
+                succ[i] = -1
         for i in range(k):
-            f, g = face[lo + i], face[lo + succ[i]] if succ[i] >= 0 else 0
+            f, g = ring[lo + i, 1], ring[lo + succ[i], 1] if succ[i] >= 0 else 0
             if succ[i] < 0 or not _smooth(area, min(f, g), max(f, g), cos_crease):
                 succ[i] = i
             root[i] = -1
@@ -354,86 +371,87 @@ def _crease_pieces(
                 root[x] = r
                 x = succ[x]
         for i in range(k):
-            r, part = root[i], face_part[face[lo + i]]
+            sums[i, 0] = sums[i, 1] = sums[i, 2] = 0.0
+        for i in range(k):
+            for a in range(3):
+                sums[root[i], a] += area[ring[lo + i, 1], a]
+        for i in range(k):  # first[i]: the position of i's piece root
+            r, part = root[i], face_part[ring[lo + i, 1]]
             p = r
-            if part != face_part[face[lo + r]]:
+            if part != face_part[ring[lo + r, 1]]:
                 p = 0
-                while root[p] != r or face_part[face[lo + p]] != part:
+                while root[p] != r or face_part[ring[lo + p, 1]] != part:
                     p += 1
-            piece[lo + i], fan[lo + i] = at[lo + p], r
-            is_root[at[lo + p]] = True
-
-
-@grouping.kernel(types.int64(types.boolean[::1], _INDEX, _INDEX, _OUT, _OUT, _OUT))
-def _number_pieces(is_root, offsets, face_part, vid, counts, tri_counts):  # pragma: no cover
-    """Number the piece roots (``is_root`` (C,)) part by part, in corner order: ``vid``
-    (C,) at each root; ``counts`` and ``tri_counts`` (P,) zeros in, vertices and fan
-    triangles per part out; return N, the number of vertices."""
-    for f in range(len(offsets) - 1):
-        tri_counts[face_part[f]] += offsets[f + 1] - offsets[f] - 2
-        for c in range(offsets[f], offsets[f + 1]):
-            counts[face_part[f]] += is_root[c]
-    fill = np.zeros(len(counts), np.int64)
-    for p in range(1, len(counts)):
-        fill[p] = fill[p - 1] + counts[p - 1]
-    for f in range(len(offsets) - 1):
-        for c in range(offsets[f], offsets[f + 1]):
-            if is_root[c]:
-                vid[c] = fill[face_part[f]]
-                fill[face_part[f]] += 1
-    return fill[-1] if len(fill) else 0
+            first[i] = p
+            if p == i:
+                piece[i], piece_corner[n] = n, ring[lo + i, 0]
+                norm = np.sqrt(
+                    sums[r, 0] * sums[r, 0] + sums[r, 1] * sums[r, 1] + sums[r, 2] * sums[r, 2]
+                )
+                for a in range(3):
+                    piece_normals[n, a] = sums[r, a] / norm if norm > 0 else _FALLBACK_NORMAL[a]
+                counts[part] += 1
+                n += 1
+        for i in range(k):
+            corner_piece[ring[lo + i, 0]] = piece[first[i]]
+    return n
 
 
 @grouping.kernel(
     types.void(
-        _INDEX, _INDEX, _INDEX, _AREAS, _AREAS, _INDEX, _INDEX, _INDEX, _OUT, _OUT_POINTS,
-        _OUT_POINTS, _OUT,
+        _INDEX, _INDEX, _INDEX, _AREAS, _PIECES, _INDEX, _AREAS, _INDEX, _OUT, _OUT,
+        _OUT_POINTS, _OUT_POINTS, _OUT,
     )
 )  # fmt: skip
-def _piece_normals(
-    start, at, face, area, vertices, fan, piece, vid, source, positions, normals, corner_vertex
+def _number_pieces(
+    corners,
+    offsets,
+    face_part,
+    vertices,
+    corner_piece,
+    piece_corner,
+    piece_normals,
+    counts,
+    vid,
+    source,
+    positions,
+    normals,
+    tri_counts,
 ):  # pragma: no cover - compiled
-    """Each output vertex's source vertex (N,), position and unit normal (N, 3), the
-    sum of its fan's face area vectors in corner order (``_FALLBACK_NORMAL`` for a
-    zero sum), and each corner's output vertex ``corner_vertex`` (C,), from
-    `_crease_pieces`'s arrays."""
-    most = 0
-    for v in range(len(start) - 1):
-        most = max(most, start[v + 1] - start[v])
-    sums = np.empty((most, 3))
-    for v in range(len(start) - 1):
-        lo, k = start[v], start[v + 1] - start[v]
-        for i in range(k):
-            sums[i, 0] = sums[i, 1] = sums[i, 2] = 0.0
-        for i in range(lo, lo + k):
-            for a in range(3):
-                sums[fan[i], a] += area[face[i], a]
-        for i in range(lo, lo + k):
-            out = vid[piece[i]]
-            corner_vertex[at[i]] = out
-            if piece[i] == at[i]:
-                r = fan[i]
-                norm = np.sqrt(
-                    sums[r, 0] * sums[r, 0] + sums[r, 1] * sums[r, 1] + sums[r, 2] * sums[r, 2]
-                )
-                source[out] = v
+    """Number `_crease_pieces`'s pieces part by part, in the order of their root corners:
+    ``vid`` (N,) each piece's output vertex, which gets its source vertex (N,),
+    position and normal (N, 3); ``counts`` (P,) pieces per part; ``tri_counts`` (P,)
+    zeros in, fan triangles per part out."""
+    fill = np.zeros(len(counts), np.int64)
+    for p in range(1, len(counts)):
+        fill[p] = fill[p - 1] + counts[p - 1]
+    for f in range(len(offsets) - 1):
+        part = face_part[f]
+        tri_counts[part] += offsets[f + 1] - offsets[f] - 2
+        for c in range(offsets[f], offsets[f + 1]):
+            k = corner_piece[c]
+            if piece_corner[k] == c:
+                out = fill[part]
+                fill[part] += 1
+                vid[k], source[out] = out, corners[c]
                 for a in range(3):
-                    positions[out, a] = vertices[v, a]
-                    normals[out, a] = sums[r, a] / norm if norm > 0 else _FALLBACK_NORMAL[a]
+                    positions[out, a] = vertices[corners[c], a]
+                    normals[out, a] = piece_normals[k, a]
 
 
-@grouping.kernel(types.void(_INDEX, _INDEX, _INDEX, _INDEX, types.int64[:, ::1], _OUT))
+@grouping.kernel(types.void(_PIECES, _INDEX, _INDEX, _INDEX, _INDEX, types.int64[:, ::1], _OUT))
 def _part_triangles(
-    corner_vertex, offsets, face_part, triangle_offsets, triangles, triangle_face
+    corner_piece, vid, offsets, face_part, triangle_offsets, triangles, triangle_face
 ):  # pragma: no cover - compiled
-    """Fan triangles (T, 3) of ``corner_vertex`` (C,) and their faces (T,), part after
-    part (``triangle_offsets`` (P + 1,)), in face order within a part."""
+    """Fan triangles (T, 3) of the corners' output vertices ``vid[corner_piece]`` (C,)
+    and their faces (T,), part after part (``triangle_offsets`` (P + 1,)), in face
+    order within a part."""
     fill = triangle_offsets[:-1].copy()
     for f in range(len(offsets) - 1):
         s, t = offsets[f], fill[face_part[f]]
         for i in range(offsets[f + 1] - s - 2):
-            triangles[t + i, 0] = corner_vertex[s]
-            triangles[t + i, 1] = corner_vertex[s + i + 1]
-            triangles[t + i, 2] = corner_vertex[s + i + 2]
+            triangles[t + i, 0] = vid[corner_piece[s]]
+            triangles[t + i, 1] = vid[corner_piece[s + i + 1]]
+            triangles[t + i, 2] = vid[corner_piece[s + i + 2]]
             triangle_face[t + i] = f
         fill[face_part[f]] = t + offsets[f + 1] - s - 2
