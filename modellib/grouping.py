@@ -34,7 +34,7 @@ HUGE_PAGE_BYTES = 4 << 20  # numpy's threshold for madvise(MADV_HUGEPAGE)
 
 
 def kernel(signature):
-    """``numba.njit`` for one eager ``signature``, cached on disk, never fast-math.
+    """``numba.njit`` for one eager ``signature`` (or a list), cached on disk, never fast-math.
 
     Compiling (or loading from the cache) happens here, at import, so no call
     pays for it; IEEE semantics are kept, so results match numpy's bit for bit.

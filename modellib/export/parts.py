@@ -184,18 +184,20 @@ def split_parts(
     num = len(corners)
     if num >= 1 << 31 or len(vertices) >= 1 << 31:  # the int32 rows overflow
         raise ExportError(f"corners: {num} corners on {len(vertices)} vertices, 2**31 or more")
-    start, ring = grouping.empty(len(vertices) + 1), grouping.empty((num, 4), np.int32)
+    start, ring = grouping.empty(len(vertices) + 2), grouping.empty((num, 4), np.int32)
     _corners_by_vertex(corners, offsets, start, ring)
+    start = start[:-1]
     # N <= C: only the first N rows of the piece buffers are touched (so resident)
-    corner_piece, piece_corner = grouping.empty(num, np.int32), grouping.empty(num)
+    corner_piece, piece_corner = grouping.empty(num, np.int32), grouping.empty(num, np.int32)
     piece_normals = grouping.empty((num, 3), np.float64)
     vertex_counts, tri_counts = np.zeros((2, num_parts), dtype=np.int64)
     n = _crease_pieces(
-        start, ring, area, cos_crease, face_part, corner_piece, piece_corner, piece_normals,
+        start, ring, area, cos_crease, face_part.astype(_part_type(num_parts)), corner_piece,
+        piece_corner, piece_normals,
         vertex_counts,
     )  # fmt: skip
     del ring, start
-    vid, source_vertex = grouping.empty(n), grouping.empty(n)
+    vid, source_vertex = grouping.empty(n, np.int32), grouping.empty(n)
     positions, normals = grouping.empty((n, 3), np.float64), grouping.empty((n, 3), np.float64)
     _number_pieces(
         corners, offsets, face_part, vertices, corner_piece, piece_corner, piece_normals,
@@ -259,19 +261,19 @@ _PIECES, _OUT_PIECES = types.Array(types.int32, 1, "C", readonly=True), types.in
 @grouping.kernel(types.void(_INDEX, _INDEX, _OUT, _OUT_RING))
 def _corners_by_vertex(corners, offsets, start, ring):  # pragma: no cover - compiled
     """Counting sort of the corners by vertex: rows ``ring[start[v]:start[v + 1]]``
-    (``start`` (V + 1,), ``ring`` (C, 4)) are vertex v's corners, ascending, each row
-    (corner, its face, its next vertex, its previous vertex)."""
+    (``start`` (V + 2,), the last entry scratch; ``ring`` (C, 4)) are vertex v's
+    corners, ascending, each row (corner, its face, its next vertex, its previous
+    vertex)."""
     start[:] = 0
     for c in range(len(corners)):
-        start[corners[c] + 1] += 1
-    for v in range(1, len(start)):
+        start[corners[c] + 2] += 1
+    for v in range(2, len(start)):
         start[v] += start[v - 1]
-    fill = start[:-1].copy()
-    for f in range(len(offsets) - 1):
+    for f in range(len(offsets) - 1):  # start[v + 1] fills v's rows, ending at their end
         s, e = offsets[f], offsets[f + 1]
         for c in range(s, e):
-            i = fill[corners[c]]
-            fill[corners[c]] += 1
+            i = start[corners[c] + 1]
+            start[corners[c] + 1] += 1
             ring[i, 0], ring[i, 1] = c, f
             ring[i, 2] = corners[c + 1 if c + 1 < e else s]
             ring[i, 3] = corners[c - 1 if c > s else e - 1]
@@ -307,11 +309,20 @@ def _pole_twins(ring, lo, k, partner):  # pragma: no cover - compiled
         partner[i] = by_tail[first] if same == 1 and opposite == 1 else -1
 
 
+def _part_type(num_parts: int) -> type:
+    """The narrowest type `_crease_pieces` takes parts in: its random reads of the
+    faces' parts then mostly hit the cache."""
+    return np.uint8 if num_parts <= 256 else np.int32
+
+
 @grouping.kernel(
-    types.int64(
-        _INDEX, _RING, _AREAS, types.float64, _INDEX,
-        _OUT_PIECES, _OUT, _OUT_POINTS, _OUT,
-    )
+    [
+        types.int64(
+            _INDEX, _RING, _AREAS, types.float64, types.Array(part, 1, "C", readonly=True),
+            _OUT_PIECES, _OUT_PIECES, _OUT_POINTS, _OUT,
+        )
+        for part in (types.uint8, types.int32)
+    ]
 )  # fmt: skip
 def _crease_pieces(
     start, ring, area, cos_crease, face_part, corner_piece, piece_corner, piece_normals, counts
@@ -399,7 +410,7 @@ def _crease_pieces(
 
 @grouping.kernel(
     types.void(
-        _INDEX, _INDEX, _INDEX, _AREAS, _PIECES, _INDEX, _AREAS, _INDEX, _OUT, _OUT,
+        _INDEX, _INDEX, _INDEX, _AREAS, _PIECES, _PIECES, _AREAS, _INDEX, _OUT_PIECES, _OUT,
         _OUT_POINTS, _OUT_POINTS, _OUT,
     )
 )  # fmt: skip
@@ -439,7 +450,7 @@ def _number_pieces(
                     normals[out, a] = piece_normals[k, a]
 
 
-@grouping.kernel(types.void(_PIECES, _INDEX, _INDEX, _INDEX, _INDEX, types.int64[:, ::1], _OUT))
+@grouping.kernel(types.void(_PIECES, _PIECES, _INDEX, _INDEX, _INDEX, types.int64[:, ::1], _OUT))
 def _part_triangles(
     corner_piece, vid, offsets, face_part, triangle_offsets, triangles, triangle_face
 ):  # pragma: no cover - compiled
