@@ -318,30 +318,32 @@ def face_area_vectors(vertices: np.ndarray, corners: np.ndarray, offsets: np.nda
 @grouping.kernel(types.void(grouping.POINTS, grouping.INDEX, grouping.INDEX, types.float64[:, ::1]))
 def _area_vectors(vertices, corners, offsets, out):  # pragma: no cover - compiled
     """``out`` (F, 3): `face_area_vectors` of ``vertices`` (V, 3) and CSR faces."""
-    buf = np.empty((3, 8))  # the face's corner positions, one row per coordinate
-    terms = np.empty(8)
+    terms = np.empty((3, 8))  # the face's terms p x q, one row per component
     for f in range(len(offsets) - 1):
         lo, n = offsets[f], offsets[f + 1] - offsets[f]
-        if buf.shape[1] < n:
-            buf, terms = np.empty((3, n)), np.empty(n)
-        for c in range(n):
-            for k in range(3):
-                buf[k, c] = vertices[corners[lo + c], k]
-        for i in range(3):  # component i of sum(p x q): one product, then the other
-            a, b = buf[(i + 1) % 3], buf[(i + 2) % 3]
-            for c in range(n):
-                d = c + 1 if c + 1 < n else 0
-                terms[c] = a[c] * b[d] - b[c] * a[d]
-            if n == 0:
-                out[f, i] = 0.0
-                continue
+        if n == 0:
+            out[f, 0] = out[f, 1] = out[f, 2] = 0.0
+            continue
+        if terms.shape[1] < n:
+            terms = np.empty((3, n))
+        p = corners[lo + n - 1]
+        px, py, pz = vertices[p, 0], vertices[p, 1], vertices[p, 2]
+        for c in range(n):  # q is corner c, p the one before it, whose term this is
+            q = corners[lo + c]
+            qx, qy, qz = vertices[q, 0], vertices[q, 1], vertices[q, 2]
+            t = c - 1 if c > 0 else n - 1
+            terms[0, t] = py * qz - pz * qy
+            terms[1, t] = pz * qx - px * qz
+            terms[2, t] = px * qy - py * qx
+            px, py, pz = qx, qy, qz
+        for i in range(3):
             if n <= 8:  # numpy's sum of a short run: the first, then the rest from -0.0
                 rest = -0.0
                 for c in range(1, n):
-                    rest += terms[c]
+                    rest += terms[i, c]
             else:
-                rest = grouping.pairwise_sum(terms, 1, n - 1)
-            out[f, i] = 0.5 * (terms[0] + rest)
+                rest = grouping.pairwise_sum(terms[i], 1, n - 1)
+            out[f, i] = 0.5 * (terms[i, 0] + rest)
 
 
 def face_normals(vertices: np.ndarray, corners: np.ndarray, offsets: np.ndarray) -> np.ndarray:
