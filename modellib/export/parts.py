@@ -180,10 +180,10 @@ def split_parts(
     offsets = np.ascontiguousarray(offsets, dtype=np.int64)
     face_part = np.ascontiguousarray(face_part, dtype=np.int64)
     vertices = np.ascontiguousarray(vertices, dtype=np.float64)
-    area = face_area_vectors(vertices, corners, offsets)
     num = len(corners)
     if num >= 1 << 31 or len(vertices) >= 1 << 31:  # the int32 rows overflow
         raise ExportError(f"corners: {num} corners on {len(vertices)} vertices, 2**31 or more")
+    area = face_area_vectors(vertices, corners, offsets)
     start, ring = grouping.empty(len(vertices) + 2), grouping.empty((num, 4), np.int32)
     _corners_by_vertex(corners, offsets, start, ring)
     start = start[:-1]
@@ -192,9 +192,8 @@ def split_parts(
     piece_normals = grouping.empty((num, 3), np.float64)
     vertex_counts, tri_counts = np.zeros((2, num_parts), dtype=np.int64)
     n = _crease_pieces(
-        start, ring, area, cos_crease, face_part.astype(_part_type(num_parts)), corner_piece,
-        piece_corner, piece_normals,
-        vertex_counts,
+        start, ring, area, cos_crease, face_part.astype(_part_type(num_parts)),
+        corner_piece, piece_corner, piece_normals, vertex_counts,
     )  # fmt: skip
     del ring, start
     vid, source_vertex = grouping.empty(n, np.int32), grouping.empty(n)
