@@ -2,7 +2,7 @@
 
 `create_app` snapshots the recipe registry (one typed build route per recipe),
 makes the `ModelService` (cache and worker pool), puts the cache-hit fast path
-in front of the routes and mounts the viewer at ``/`` after the ``/api`` and
+in front of everything (`ServiceApp`) and mounts the viewer at ``/`` after the ``/api`` and
 ``/healthz`` routes: the package data ``service/static`` (`Settings.static_dir`),
 found through ``importlib.resources`` wherever the package is installed. An app
 without its viewer is an error at creation, never a silent 404 at ``/``.
@@ -16,6 +16,7 @@ from pathlib import Path
 from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
 from fastapi.staticfiles import StaticFiles
+from starlette.types import Receive, Scope, Send
 
 import modellib
 from modellib import recipes
@@ -24,7 +25,7 @@ from .batches import Batches
 from .config import Settings, get_settings
 from .errors import add_handlers
 from .fastpath import CacheHitMiddleware
-from .limits import RequestLimitsMiddleware
+from .limits import RequestLimits, RequestLimitsMiddleware
 from .methods import MethodsMiddleware
 from .responses import ModelService
 from .routes import batches, health, models
@@ -42,7 +43,23 @@ EXPOSED_HEADERS = [
 ]
 
 
-def create_app(settings: Settings | None = None) -> FastAPI:
+class ServiceApp(FastAPI):
+    """A FastAPI app whose outermost ASGI layer is ``hits``, the cache-hit fast path
+    (`CacheHitMiddleware`, made by `create_app` over `routed`): a hit pays for none of
+    FastAPI's and Starlette's own layers (their telemetry, error and exception
+    middleware) nor the app's middleware."""
+
+    hits: CacheHitMiddleware
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        await self.hits(scope, receive, send)
+
+    async def routed(self, scope: Scope, receive: Receive, send: Send) -> None:
+        """FastAPI's own answer: its middleware stack, then the routes."""
+        await super().__call__(scope, receive, send)
+
+
+def create_app(settings: Settings | None = None) -> ServiceApp:
     """A new app over ``settings`` (default: `get_settings()`, from the environment)."""
     settings = settings or get_settings()
     service = ModelService(settings)
@@ -60,7 +77,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         await service.tiers.close()
         service.close()
 
-    app = FastAPI(
+    app = ServiceApp(
         title="procmod",
         version=modellib.__version__,
         summary="Procedural 3D models on request, as glTF, OBJ, STL, PLY or USDZ.",
@@ -75,15 +92,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(models.router)
     app.include_router(batches.router)
     add_handlers(app)
-    # the last added runs first: CORS, methods, limits, cache hits, then the routes
-    app.add_middleware(CacheHitMiddleware, service=service, recipes=served)
-    app.add_middleware(
-        RequestLimitsMiddleware,
-        max_bytes=settings.max_body_bytes,
-        read_timeout=settings.read_timeout,
-    )
+    limits = RequestLimits(settings.max_body_bytes, settings.read_timeout)
+    cors = bool(settings.cors_origins)
+    app.hits = CacheHitMiddleware(app.routed, service, served, limits, cors)
+    # behind the cache hits, the last added runs first: CORS, methods, limits, the routes
+    app.add_middleware(RequestLimitsMiddleware, limits=limits)
     app.add_middleware(MethodsMiddleware, api=app)
-    if settings.cors_origins:
+    if cors:
         app.add_middleware(
             CORSMiddleware,
             allow_origins=settings.cors_origins,

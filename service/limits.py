@@ -7,7 +7,8 @@ as it arrives and refused when the count passes the limit. A body must arrive
 within ``read_timeout`` seconds of the request's headers, or the request is
 answered 408 and its connection closed (a slow client holds no connection; the
 headers' own deadline is `service.server`'s). Requests without a body pass
-straight through.
+straight through. `RequestLimits` holds the limits and their answers, shared
+with the cache-hit fast path, which runs before this middleware.
 """
 
 import asyncio
@@ -29,51 +30,37 @@ def is_json(content_type: bytes) -> bool:
     )
 
 
-class RequestLimitsMiddleware:
-    """Refuse bodies over ``max_bytes`` (413) and bodies that are not JSON (415)."""
+class RequestLimits:
+    """The body limits of one app: ``max_bytes`` (413), JSON only (415), ``read_timeout`` (408).
 
-    def __init__(self, app: ASGIApp, max_bytes: int, read_timeout: float = 5.0):
-        self.app = app
+    Shared by `RequestLimitsMiddleware` and the cache-hit fast path in front of it
+    (`service.fastpath`), so both refuse with the same answers.
+    """
+
+    def __init__(self, max_bytes: int, read_timeout: float = 5.0):
         self.max_bytes = max_bytes
         self.read_timeout = read_timeout
         self.too_large = f"body: over the limit of {max_bytes} bytes"
         self.too_slow = f"body: not received within {read_timeout:g} s"
 
-    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
-        if scope["type"] != "http":
-            await self.app(scope, receive, send)
-            return
-        length = content_type = None
-        chunked = False
-        for name, value in scope["headers"]:
-            if name == b"content-length":
-                length = value
-            elif name == b"content-type":
-                content_type = value
-            elif name == b"transfer-encoding":
-                chunked = True
-        if not chunked and length in (None, b"0"):
-            await self.app(scope, receive, send)
-            return
+    def refusal(self, length: bytes | None, content_type: bytes | None) -> JSONResponse | None:
+        """The 413 for a declared ``Content-Length`` over the limit, the 415 for a
+        ``Content-Type`` that is not JSON, or None."""
         if length is not None and length.isdigit() and int(length) > self.max_bytes:
-            await JSONResponse({"detail": self.too_large}, 413)(scope, receive, send)
-            return
+            return JSONResponse({"detail": self.too_large}, 413)
         if content_type is not None and not is_json(content_type):
             detail = (
                 f"Content-Type: expected application/json, got {content_type.decode('latin-1')!r}"
             )
-            await JSONResponse({"detail": detail}, 415)(scope, receive, send)
-            return
-        await self._limited(scope, receive, send)
+            return JSONResponse({"detail": detail}, 415)
+        return None
 
-    async def _limited(self, scope: Scope, receive: Receive, send: Send) -> None:
-        """Run the app over a receive that counts the body and keeps its deadline; a
-        limit passed outside FastAPI's handlers (the cache-hit path) is answered here."""
-        loop = asyncio.get_running_loop()
-        deadline = loop.time() + self.read_timeout
+    def counted(self, receive: Receive) -> Receive:
+        """``receive`` counting the body and keeping its deadline, ``read_timeout`` from now:
+        raises `LimitError` 413 past ``max_bytes``, 408 past the deadline (`answer` them)."""
+        deadline = asyncio.get_running_loop().time() + self.read_timeout
         received = 0
         complete = False
-        started = False
 
         async def counted() -> Message:
             nonlocal received, complete
@@ -91,15 +78,56 @@ class RequestLimitsMiddleware:
                 complete = not message.get("more_body", False)
             return message
 
+        return counted
+
+
+def answer(error: LimitError) -> JSONResponse:
+    """The JSON answer to a limit passed while the body was read."""
+    return JSONResponse({"detail": error.detail}, error.status_code, error.headers)
+
+
+class RequestLimitsMiddleware:
+    """Refuse bodies over the `RequestLimits` (413, 415, 408) before routing."""
+
+    def __init__(self, app: ASGIApp, limits: RequestLimits):
+        self.app = app
+        self.limits = limits
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        length = content_type = None
+        chunked = False
+        for name, value in scope["headers"]:
+            if name == b"content-length":
+                length = value
+            elif name == b"content-type":
+                content_type = value
+            elif name == b"transfer-encoding":
+                chunked = True
+        if not chunked and length in (None, b"0"):
+            await self.app(scope, receive, send)
+            return
+        refusal = self.limits.refusal(length, content_type)
+        if refusal is not None:
+            await refusal(scope, receive, send)
+            return
+        await self._limited(scope, receive, send)
+
+    async def _limited(self, scope: Scope, receive: Receive, send: Send) -> None:
+        """Run the app over a `RequestLimits.counted` receive; a limit passed outside
+        FastAPI's handlers is answered here."""
+        started = False
+
         async def watched(message: Message) -> None:
             nonlocal started
             started = started or message["type"] == "http.response.start"
             await send(message)
 
         try:
-            await self.app(scope, counted, watched)
+            await self.app(scope, self.limits.counted(receive), watched)
         except LimitError as error:
             if started:
                 raise
-            answer = JSONResponse({"detail": error.detail}, error.status_code, error.headers)
-            await answer(scope, receive, send)
+            await answer(error)(scope, receive, send)

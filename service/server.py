@@ -6,10 +6,12 @@ deadline while a request's headers arrive, so a client that sends them a byte at
 a time holds its connection, and its file descriptor, for ever.
 `HeaderDeadlineProtocol` is uvicorn's httptools protocol with one timer: armed
 when a connection opens and when a request begins, cleared when its headers are
-complete; when it fires, the connection is closed. The body's deadline is
-`service.limits`'s. Its transport is a `CoalescingTransport`, which sends a
-response's head and body together. `serve_options` are the uvicorn options that go
-with them.
+complete; when it fires, the connection is closed. A request whose headers come
+whole in the bytes that begin it (the usual case) arms nothing: the timer is
+armed after those bytes are parsed, only when its headers are still incomplete.
+The body's deadline is `service.limits`'s. Its transport is a `CoalescingTransport`,
+which sends a response's head and body together. `serve_options` are the uvicorn
+options that go with them.
 """
 
 import asyncio
@@ -33,6 +35,7 @@ if HttpToolsProtocol is not None:
         """httptools' protocol, closing a connection whose headers take too long."""
 
         _deadline: asyncio.TimerHandle | None = None
+        _begun = False  # a request began in the bytes being parsed
 
         @property
         def header_timeout(self) -> float:
@@ -62,11 +65,18 @@ if HttpToolsProtocol is not None:
             self._disarm()
             super().connection_lost(exc)
 
+        def data_received(self, data: bytes) -> None:
+            super().data_received(data)
+            if self._begun:  # a request began in these bytes and its headers are not all here
+                self._begun = False
+                self._arm()
+
         def on_message_begin(self) -> None:
             super().on_message_begin()
-            self._arm()
+            self._begun = True
 
         def on_headers_complete(self) -> None:
+            self._begun = False
             self._disarm()
             super().on_headers_complete()
 

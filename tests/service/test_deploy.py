@@ -71,11 +71,21 @@ async def test_cors_exposes_the_model_headers():
     transport = httpx.ASGITransport(app=app)
     async with httpx.AsyncClient(transport=transport, base_url="http://test") as client:
         name = (await client.get("/api/recipes")).json()[0]["name"]
-        response = await client.post(
-            f"/api/recipes/{name}/model", json={}, headers={"Origin": "http://viewer.example"}
-        )
+        origin = {"Origin": "http://viewer.example"}
+        response = await client.post(f"/api/recipes/{name}/model", json={}, headers=origin)
+        hits = [  # the cache hits' fast path leaves a request with an Origin to CORS
+            await client.post(f"/api/recipes/{name}/model", json={}, headers=origin),
+            await client.get(response.headers["content-location"], headers=origin),
+        ]
     app.state.service.close()
     assert response.headers["access-control-allow-origin"] == "http://viewer.example"
+    for hit in hits:
+        assert hit.headers["x-cache"] == "hit"
+        assert hit.headers["access-control-allow-origin"] == "http://viewer.example"
+        assert (
+            hit.headers["access-control-expose-headers"]
+            == (response.headers["access-control-expose-headers"])
+        )
     exposed = {
         h.strip().lower() for h in response.headers["access-control-expose-headers"].split(",")
     }

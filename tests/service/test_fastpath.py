@@ -4,6 +4,7 @@ A body sent chunked (no Content-Length) skips the fast path, so the same hit
 through the typed route is the reference for each response the fast path gives.
 """
 
+import asyncio
 import json
 
 import httpx
@@ -106,3 +107,46 @@ async def test_a_body_in_several_messages_is_read_whole(client: httpx.AsyncClien
     assert split.request.headers["content-length"] == str(len(body))
     assert split.status_code == 200 and split.headers["x-cache"] == "hit"
     assert split.content == first.content
+
+
+async def test_the_limits_apply_before_the_fast_path(make_client):
+    async with make_client(read_timeout=0.2) as (app, client):
+        first = await client.post(URL, json={})
+        location = first.headers["content-location"]
+        # a body on a GET goes by the limits, as it did through the middleware
+        plain = {"Content-Type": "text/plain"}
+        typed = await client.request("GET", location, content=b"x", headers=plain)
+        assert typed.status_code == 415
+        # an empty body passes the limits unchecked: a hit of the defaults
+        empty = await client.post(URL, content=b"", headers=plain)
+        assert empty.request.headers["content-length"] == "0"
+        assert empty.status_code == 200 and empty.headers["x-cache"] == "hit"
+        assert empty.content == first.content
+        # a body that never arrives: the limits' 408, answered by the fast path
+        sent = []
+
+        async def never():
+            await asyncio.sleep(10)
+
+        async def keep(message):
+            sent.append(message)
+
+        headers = [(b"content-type", b"application/json"), (b"content-length", b"2")]
+        scope = {
+            "type": "http",
+            "method": "POST",
+            "path": URL,
+            "query_string": b"",
+            "headers": headers,
+        }
+        await app(scope, never, keep)
+        assert sent[0]["status"] == 408
+        assert (b"connection", b"close") in sent[0]["headers"]
+        assert json.loads(sent[1]["body"]) == {"detail": "body: not received within 0.2 s"}
+
+
+async def test_head_on_the_fast_path_is_the_get_without_its_body(client: httpx.AsyncClient):
+    location = (await client.post(URL, json={})).headers["content-location"]
+    got, head = await client.get(location), await client.head(location)
+    assert head.status_code == 200 and head.content == b""
+    assert sorted(head.headers.multi_items()) == sorted(got.headers.multi_items())
