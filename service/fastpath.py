@@ -30,7 +30,7 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 from modellib.export import FORMATS, PLAIN_FORMATS
 from modellib.recipes import Recipe, canonical_params, model_key
 
-from .limits import LimitError, RequestLimits, answer
+from .limits import BODY_RECEIVED, LimitError, RequestLimits, answer
 from .responses import (
     BY_EXTENSION,
     CACHE_IMMUTABLE,
@@ -49,6 +49,7 @@ _MEMO_BODY_BYTES = 2048  # bodies larger than this are not memoised
 #: count it) and, with CORS on, an Origin (the CORS middleware adds its headers).
 _ROUTED = frozenset({b"transfer-encoding"})
 _CORS_ROUTED = _ROUTED | {b"origin"}
+_NONE: dict = {}
 _RIGGED = {(f.rig_of, f.animation): f for f in FORMATS.values() if f.rig_of is not None}
 
 
@@ -98,8 +99,11 @@ class CacheHitMiddleware:
             ):
                 recipe = self.recipes.get(path[len(_RECIPES) : -len(_BUILD)])
                 if recipe is not None and self._admits(length, content_type):
+                    reading = receive  # the body is here: no deadline to keep
+                    if BODY_RECEIVED not in scope.get("extensions", _NONE):
+                        reading = self.limits.counted(receive)
                     try:
-                        body = await _read_body(self.limits.counted(receive))
+                        body = await _read_body(reading)
                     except LimitError as error:
                         await answer(error)(scope, receive, send)
                         return

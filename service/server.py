@@ -9,7 +9,8 @@ when a connection opens and when a request begins, cleared when its headers are
 complete; when it fires, the connection is closed. A request whose headers come
 whole in the bytes that begin it (the usual case) arms nothing: the timer is
 armed after those bytes are parsed, only when its headers are still incomplete.
-The body's deadline is `service.limits`'s. Its transport is a `CoalescingTransport`,
+The body's deadline is `service.limits`'s; once a body has all arrived, the
+request's scope says so (the `BODY_RECEIVED` extension). Its transport is a `CoalescingTransport`,
 which sends a response's head and body together. `serve_options` are the uvicorn
 options that go with them.
 """
@@ -19,6 +20,7 @@ import resource
 from typing import Any
 
 from .config import get_settings
+from .limits import BODY_RECEIVED
 
 try:
     from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
@@ -79,6 +81,10 @@ if HttpToolsProtocol is not None:
             self._begun = False
             self._disarm()
             super().on_headers_complete()
+
+        def on_message_complete(self) -> None:
+            super().on_message_complete()
+            self.scope.setdefault("extensions", {})[BODY_RECEIVED] = {}
 
         def on_response_complete(self) -> None:
             super().on_response_complete()

@@ -3,7 +3,9 @@
 A real service process at the default read timeout (5 s): a client that sends a
 part of its body and stops gets a 408 and its connection closed within 10 s; one
 that stops inside its headers, or sends nothing, is closed within 10 s; 200 such
-clients at once leave ``/healthz`` answering.
+clients at once leave ``/healthz`` answering. A cache hit's body that arrives whole
+with its headers (read at once) and one that comes later (read under the deadline)
+get the same answer.
 """
 
 import socket
@@ -63,3 +65,23 @@ def test_many_slow_clients_leave_healthz_answering(service):
     finally:
         for s in held:
             s.close()
+
+
+def test_a_hits_body_whole_or_late_gets_the_same_answer(service):
+    url = f"{service.base}/api/recipes/table/model"
+    first = httpx.post(url, json={}, timeout=60)
+
+    def late():
+        time.sleep(0.3)
+        yield b"{}"
+
+    headers = {"Content-Type": "application/json", "Content-Length": "2"}
+    answers = [
+        httpx.post(url, content=b"{}", headers=headers, timeout=10),
+        httpx.post(url, content=late(), headers=headers, timeout=10),
+    ]
+    for answer in answers:
+        assert answer.status_code == 200 and answer.headers["x-cache"] == "hit"
+        assert answer.content == first.content
+        del answer.headers["date"]
+    assert answers[0].headers == answers[1].headers
