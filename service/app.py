@@ -2,10 +2,11 @@
 
 `create_app` snapshots the recipe registry (one typed build route per recipe),
 makes the `ModelService` (cache and worker pool), puts the cache-hit fast path
-in front of everything (`ServiceApp`) and mounts the viewer at ``/`` after the ``/api`` and
-``/healthz`` routes: the package data ``service/static`` (`Settings.static_dir`),
-found through ``importlib.resources`` wherever the package is installed. An app
-without its viewer is an error at creation, never a silent 404 at ``/``.
+in front of everything (`ServiceApp`) and mounts the viewer at ``/`` after the
+``/api`` and ``/healthz`` routes: the package data ``service/static``
+(`Settings.static_dir`), found through ``importlib.resources`` wherever the
+package is installed. An app without its viewer is an error at creation, never a
+silent 404 at ``/``.
 """
 
 import asyncio

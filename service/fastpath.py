@@ -30,7 +30,7 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 from modellib.export import FORMATS, PLAIN_FORMATS
 from modellib.recipes import Recipe, canonical_params, model_key
 
-from .limits import BODY_RECEIVED, LimitError, RequestLimits, answer
+from .limits import LimitError, RequestLimits, answer
 from .responses import (
     BY_EXTENSION,
     CACHE_IMMUTABLE,
@@ -39,6 +39,7 @@ from .responses import (
     ModelService,
     without_body,
 )
+from .server import BODY_RECEIVED
 
 _MODELS = "/api/models/"
 _RECIPES = "/api/recipes/"

@@ -17,10 +17,6 @@ from fastapi import HTTPException
 from fastapi.responses import JSONResponse
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-#: An ASGI extension in a request's ``scope`` (set by `service.server`'s protocol): its
-#: body has all arrived, so ``receive`` answers it at once (no deadline to keep).
-BODY_RECEIVED = "procmod.body_received"
-
 
 class LimitError(HTTPException):
     """A limit this middleware enforces while the body is read (413, 408)."""

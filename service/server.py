@@ -10,9 +10,9 @@ complete; when it fires, the connection is closed. A request whose headers come
 whole in the bytes that begin it (the usual case) arms nothing: the timer is
 armed after those bytes are parsed, only when its headers are still incomplete.
 The body's deadline is `service.limits`'s; once a body has all arrived, the
-request's scope says so (the `BODY_RECEIVED` extension). Its transport is a `CoalescingTransport`,
-which sends a response's head and body together. `serve_options` are the uvicorn
-options that go with them.
+request's scope says so (the `BODY_RECEIVED` extension). Its transport is a
+`CoalescingTransport`, which sends a response's head and body together.
+`serve_options` are the uvicorn options that go with them.
 """
 
 import asyncio
@@ -20,13 +20,15 @@ import resource
 from typing import Any
 
 from .config import get_settings
-from .limits import BODY_RECEIVED
 
 try:
     from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
 except ImportError:  # uvicorn without httptools: its h11 protocol, without the deadline
     HttpToolsProtocol = None  # type: ignore[assignment, misc]
 
+#: An ASGI extension in a request's ``scope``, set by `HeaderDeadlineProtocol`: its body
+#: has all arrived, so ``receive`` answers it at once (no deadline to keep).
+BODY_RECEIVED = "procmod.body_received"
 #: Largest incomplete request head uvicorn's h11 protocol buffers (bytes).
 MAX_HEAD_BYTES = 64 * 1024
 
