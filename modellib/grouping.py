@@ -15,6 +15,9 @@ from __future__ import annotations
 
 import ctypes
 import math
+import os
+import threading
+from collections.abc import Callable
 
 import numpy as np
 from numba import njit, types
@@ -92,6 +95,49 @@ def keep_freed_pages() -> bool:
 
 
 keep_freed_pages()
+
+
+THREADS = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+"""Threads `in_threads` shares a kernel's work among: the CPUs this process may run on."""
+THREAD_MIN_WORK = 1 << 17
+"""Work items (corners, faces) a thread gets at least (`thread_ranges`)."""
+
+
+def thread_ranges(offsets: np.ndarray) -> list[int]:
+    """Bounds ``[0, .., S]`` cutting the S segments of ``offsets`` into up to `THREADS`
+    consecutive ranges of about equal ``offsets[hi] - offsets[lo]`` (one range below
+    `THREAD_MIN_WORK` in all), for `in_threads`."""
+    total = int(offsets[-1] - offsets[0])
+    ranges = min(THREADS, max(1, total // THREAD_MIN_WORK))
+    cuts = np.searchsorted(offsets, offsets[0] + total * np.arange(1, ranges) // ranges)
+    return [0, *(int(c) for c in cuts), len(offsets) - 1]
+
+
+def in_threads(work: Callable[[int, int, int], object], bounds: list[int]) -> list:
+    """``[work(i, bounds[i], bounds[i + 1]) for i ...]``, each range in a thread of its own
+    (the first in this one).
+
+    ``work`` calls ``nogil`` kernels on its range of segments (`thread_ranges`), writing
+    only that range's share of the outputs, so the results do not depend on the cut.
+    """
+    results: list = [None] * (len(bounds) - 1)
+    errors: list[BaseException] = []
+
+    def run(i: int) -> None:
+        try:
+            results[i] = work(i, bounds[i], bounds[i + 1])
+        except BaseException as error:  # raised again in the calling thread
+            errors.append(error)
+
+    others = [threading.Thread(target=run, args=(i,)) for i in range(1, len(results))]
+    for thread in others:
+        thread.start()
+    run(0)
+    for thread in others:
+        thread.join()
+    if errors:
+        raise errors[0]
+    return results
 
 
 def sizes_to_offsets(sizes: np.ndarray) -> np.ndarray:

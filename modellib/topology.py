@@ -306,11 +306,12 @@ def face_area_vectors(vertices: np.ndarray, corners: np.ndarray, offsets: np.nda
     added as `grouping.segment_sum` adds them (zero for a face without corners).
     """
     out = grouping.empty((len(offsets) - 1, 3), np.float64)
-    _area_vectors(
-        np.ascontiguousarray(vertices, dtype=np.float64),
-        np.ascontiguousarray(corners, dtype=np.int64),
-        np.ascontiguousarray(offsets, dtype=np.int64),
-        out,
+    vertices = np.ascontiguousarray(vertices, dtype=np.float64)
+    corners = np.ascontiguousarray(corners, dtype=np.int64)
+    offsets = np.ascontiguousarray(offsets, dtype=np.int64)
+    grouping.in_threads(
+        lambda _, f0, f1: _area_vectors(vertices, corners, offsets[f0 : f1 + 1], out[f0:f1]),
+        grouping.thread_ranges(offsets),
     )
     return out
 

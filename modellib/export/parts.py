@@ -184,19 +184,14 @@ def split_parts(
     if num >= 1 << 31 or len(vertices) >= 1 << 31:  # the int32 rows overflow
         raise ExportError(f"corners: {num} corners on {len(vertices)} vertices, 2**31 or more")
     area = face_area_vectors(vertices, corners, offsets)
-    start, ring = grouping.empty(len(vertices) + 2), grouping.empty((num, 4), np.int32)
-    _corners_by_vertex(corners, offsets, start, ring)
-    start = start[:-1]
-    # N <= C: only the first N rows of the piece buffers are touched (so resident)
-    corner_piece, piece_corner = grouping.empty(num, np.int32), grouping.empty(num, np.int32)
-    piece_normals = grouping.empty((num, 3), np.float64)
-    vertex_counts, tri_counts = np.zeros((2, num_parts), dtype=np.int64)
-    n = _crease_pieces(
-        start, ring, area, cos_crease, face_part.astype(_part_type(num_parts)),
-        corner_piece, piece_corner, piece_normals, vertex_counts,
-    )  # fmt: skip
+    start, ring = _corners_by_vertex(corners, offsets, len(vertices))
+    corner_piece, piece_corner, piece_normals, vertex_counts = _pieces(
+        start, ring, area, cos_crease, face_part, num_parts
+    )
+    tri_counts = np.zeros(num_parts, dtype=np.int64)
     del ring, start
-    vid, source_vertex = grouping.empty(n, np.int32), grouping.empty(n)
+    n = int(vertex_counts.sum())
+    vid, source_vertex = grouping.empty(num, np.int32), grouping.empty(n)
     positions, normals = grouping.empty((n, 3), np.float64), grouping.empty((n, 3), np.float64)
     _number_pieces(
         corners, offsets, face_part, vertices, corner_piece, piece_corner, piece_normals,
@@ -218,6 +213,55 @@ def split_parts(
         triangle_offsets=triangle_offsets,
         triangle_face=triangle_face,
     )
+
+
+def _corners_by_vertex(
+    corners: np.ndarray, offsets: np.ndarray, num_vertices: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Counting sort of the corners by vertex, ranges of faces in threads of their own:
+    ``start`` (V + 1,) int64 and ``ring`` (C, 4) int32 (`_vertex_rows`, `_fill_by_vertex`)."""
+    by_faces = grouping.thread_ranges(offsets)
+    cursor = grouping.empty((len(by_faces) - 1, num_vertices), np.int32)
+    grouping.in_threads(
+        lambda i, f0, f1: _count_by_vertex(corners, offsets, f0, f1, cursor[i]), by_faces
+    )
+    start, ring = grouping.empty(num_vertices + 1), grouping.empty((len(corners), 4), np.int32)
+    _vertex_rows(cursor, start)
+    grouping.in_threads(
+        lambda i, f0, f1: _fill_by_vertex(corners, offsets, f0, f1, cursor[i], ring), by_faces
+    )
+    return start, ring
+
+
+def _pieces(
+    start: np.ndarray,
+    ring: np.ndarray,
+    area: np.ndarray,
+    cos_crease: float,
+    face_part: np.ndarray,
+    num_parts: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """`_crease_pieces` of ranges of vertices in threads of their own: ``corner_piece``
+    (C,), ``piece_corner`` (C,), ``piece_normals`` (C, 3) and pieces per part (P,).
+
+    A range's pieces are numbered from its first row, so only as many rows of the
+    piece buffers are touched (and resident) as there are pieces.
+    """
+    num = len(ring)
+    corner_piece, piece_corner = grouping.empty(num, np.int32), grouping.empty(num, np.int32)
+    piece_normals = grouping.empty((num, 3), np.float64)
+    parts = face_part.astype(_part_type(num_parts))
+
+    def crease(_: int, v0: int, v1: int) -> np.ndarray:
+        counts = np.zeros(num_parts, dtype=np.int64)
+        _crease_pieces(
+            start, ring, area, cos_crease, parts, v0, v1,
+            corner_piece, piece_corner, piece_normals, counts,
+        )  # fmt: skip
+        return counts
+
+    counts = grouping.in_threads(crease, grouping.thread_ranges(start))
+    return corner_piece, piece_corner, piece_normals, np.sum(counts, axis=0)
 
 
 def part_meshes(model: Model, parts: Parts, crease_angle: float = CREASE_ANGLE) -> PartMeshes:
@@ -257,22 +301,37 @@ _RING, _OUT_RING = types.Array(types.int32, 2, "C", readonly=True), types.int32[
 _PIECES, _OUT_PIECES = types.Array(types.int32, 1, "C", readonly=True), types.int32[::1]
 
 
-@grouping.kernel(types.void(_INDEX, _INDEX, _OUT, _OUT_RING))
-def _corners_by_vertex(corners, offsets, start, ring):  # pragma: no cover - compiled
-    """Counting sort of the corners by vertex: rows ``ring[start[v]:start[v + 1]]``
-    (``start`` (V + 2,), the last entry scratch; ``ring`` (C, 4)) are vertex v's
-    corners, ascending, each row (corner, its face, its next vertex, its previous
-    vertex)."""
-    start[:] = 0
-    for c in range(len(corners)):
-        start[corners[c] + 2] += 1
-    for v in range(2, len(start)):
-        start[v] += start[v - 1]
-    for f in range(len(offsets) - 1):  # start[v + 1] fills v's rows, ending at their end
+@grouping.kernel(types.void(_INDEX, _INDEX, types.int64, types.int64, _OUT_PIECES))
+def _count_by_vertex(corners, offsets, f0, f1, count):  # pragma: no cover - compiled
+    """``count`` (V,): the corners of faces f0 <= f < f1 at each vertex."""
+    count[:] = 0
+    for c in range(offsets[f0], offsets[f1]):
+        count[corners[c]] += 1
+
+
+@grouping.kernel(types.void(types.int32[:, ::1], _OUT))
+def _vertex_rows(cursor, start):  # pragma: no cover - compiled
+    """From each face range's `_count_by_vertex` (rows of ``cursor`` (R, V)) to the rows
+    ``start[v]:start[v + 1]`` (``start`` (V + 1,)) of vertex v's corners, and in
+    ``cursor[r, v]`` the first of them range r fills."""
+    start[0] = 0
+    for v in range(cursor.shape[1]):
+        s = start[v]
+        for r in range(cursor.shape[0]):
+            s, cursor[r, v] = s + cursor[r, v], s
+        start[v + 1] = s
+
+
+@grouping.kernel(types.void(_INDEX, _INDEX, types.int64, types.int64, _OUT_PIECES, _OUT_RING))
+def _fill_by_vertex(corners, offsets, f0, f1, cursor, ring):  # pragma: no cover - compiled
+    """Rows of ``ring`` (C, 4) for the corners of faces f0 <= f < f1, each at its vertex's
+    ``cursor`` (V,) (`_vertex_rows`), which it advances: (corner, its face, its next
+    vertex, its previous vertex). A vertex's rows are thus its corners, ascending."""
+    for f in range(f0, f1):
         s, e = offsets[f], offsets[f + 1]
         for c in range(s, e):
-            i = start[corners[c] + 1]
-            start[corners[c] + 1] += 1
+            i = cursor[corners[c]]
+            cursor[corners[c]] = i + 1
             ring[i, 0], ring[i, 1] = c, f
             ring[i, 2] = corners[c + 1 if c + 1 < e else s]
             ring[i, 3] = corners[c - 1 if c > s else e - 1]
@@ -316,22 +375,33 @@ def _part_type(num_parts: int) -> type:
 
 @grouping.kernel(
     [
-        types.int64(
+        types.void(
             _INDEX, _RING, _AREAS, types.float64, types.Array(part, 1, "C", readonly=True),
-            _OUT_PIECES, _OUT_PIECES, _OUT_POINTS, _OUT,
+            types.int64, types.int64, _OUT_PIECES, _OUT_PIECES, _OUT_POINTS, _OUT,
         )
         for part in (types.uint8, types.int32)
     ]
 )  # fmt: skip
 def _crease_pieces(
-    start, ring, area, cos_crease, face_part, corner_piece, piece_corner, piece_normals, counts
+    start,
+    ring,
+    area,
+    cos_crease,
+    face_part,
+    v0,
+    v1,
+    corner_piece,
+    piece_corner,
+    piece_normals,
+    counts,
 ):  # pragma: no cover - compiled
-    """Cut the corners at each vertex (`_corners_by_vertex`'s ``start`` and ``ring``)
-    into pieces, the output vertices, numbered k = 0 .. N - 1 vertex by vertex; return N.
+    """Cut the corners at each vertex v0 <= v < v1 (`_corners_by_vertex`'s ``start`` and
+    ``ring``) into pieces, the output vertices, numbered k = start[v0] .. start[v0] + N - 1
+    vertex by vertex.
 
-    Out: ``corner_piece`` (C,) each corner's piece; ``piece_corner`` (N,) each piece's
-    root corner and ``piece_normals`` (N, 3) its unit normal (rows past N untouched);
-    ``counts`` (P,) zeros in, pieces per part out.
+    Out: ``corner_piece`` (C,) each of those corners' piece; ``piece_corner`` (C,) each
+    piece's root corner and ``piece_normals`` (C, 3) its unit normal (only rows k);
+    ``counts`` (P,) zeros in, the N pieces per part out.
 
     Corner c at v (half-edge v -> w) is followed in its fan by the corner d at v
     whose face has the half-edge w -> v, when the edge {v, w} has exactly those two
@@ -342,13 +412,13 @@ def _crease_pieces(
     it is in that part, else at their smallest corner.
     """
     most = 0
-    for v in range(len(start) - 1):
+    for v in range(v0, v1):
         most = max(most, start[v + 1] - start[v])
     scratch = np.empty((4, most), np.int64)
     succ, root, first, piece = scratch[0], scratch[1], scratch[2], scratch[3]
     sums = np.empty((most, 3))
-    n = 0
-    for v in range(len(start) - 1):
+    n = start[v0]
+    for v in range(v0, v1):
         lo, k = start[v], start[v + 1] - start[v]
         # succ[i]: the one (0 .. k - 1) whose face has the half-edge w -> v opposite
         # corner i's v -> w, where the edge {v, w} has exactly those two half-edges,
@@ -404,7 +474,6 @@ def _crease_pieces(
                 n += 1
         for i in range(k):
             corner_piece[ring[lo + i, 0]] = piece[first[i]]
-    return n
 
 
 @grouping.kernel(
@@ -429,8 +498,8 @@ def _number_pieces(
     tri_counts,
 ):  # pragma: no cover - compiled
     """Number `_crease_pieces`'s pieces part by part, in the order of their root corners:
-    ``vid`` (N,) each piece's output vertex, which gets its source vertex (N,),
-    position and normal (N, 3); ``counts`` (P,) pieces per part; ``tri_counts`` (P,)
+    ``vid`` (C,) each piece's output vertex (rows k only), which gets its source vertex
+    (N,), position and normal (N, 3); ``counts`` (P,) pieces per part; ``tri_counts`` (P,)
     zeros in, fan triangles per part out."""
     fill = np.zeros(len(counts), np.int64)
     for p in range(1, len(counts)):
