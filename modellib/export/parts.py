@@ -184,25 +184,20 @@ def split_parts(
     if num >= 1 << 31 or len(vertices) >= 1 << 31:  # the int32 rows overflow
         raise ExportError(f"corners: {num} corners on {len(vertices)} vertices, 2**31 or more")
     area = face_area_vectors(vertices, corners, offsets)
-    start, ring = _corners_by_vertex(corners, offsets, len(vertices))
-    corner_piece, piece_corner, piece_normals, vertex_counts = _pieces(
-        start, ring, area, cos_crease, face_part, num_parts
+    by_faces = grouping.thread_ranges(offsets)
+    start, ring = _corners_by_vertex(corners, offsets, len(vertices), by_faces)
+    corner_piece, piece_corner, piece_normals, counts = _pieces(
+        start, ring, area, cos_crease, face_part, num_parts, by_faces
     )
-    tri_counts = np.zeros(num_parts, dtype=np.int64)
     del ring, start
-    n = int(vertex_counts.sum())
-    vid, source_vertex = grouping.empty(num, np.int32), grouping.empty(n)
-    positions, normals = grouping.empty((n, 3), np.float64), grouping.empty((n, 3), np.float64)
-    _number_pieces(
+    vertex_counts = counts.sum(axis=0)
+    vid, source_vertex, positions, normals, tri_counts = _output_vertices(
         corners, offsets, face_part, vertices, corner_piece, piece_corner, piece_normals,
-        vertex_counts, vid, source_vertex, positions, normals, tri_counts,
+        counts, by_faces,
     )  # fmt: skip
     del piece_corner, piece_normals
-    triangle_offsets = grouping.sizes_to_offsets(tri_counts)
-    triangles = grouping.empty((int(triangle_offsets[-1]), 3))
-    triangle_face = grouping.empty(int(triangle_offsets[-1]))
-    _part_triangles(
-        corner_piece, vid, offsets, face_part, triangle_offsets, triangles, triangle_face
+    triangles, triangle_offsets, triangle_face = _triangles(
+        corner_piece, vid, offsets, face_part, tri_counts, by_faces
     )
     return PartMeshes(
         positions=positions,
@@ -216,11 +211,11 @@ def split_parts(
 
 
 def _corners_by_vertex(
-    corners: np.ndarray, offsets: np.ndarray, num_vertices: int
+    corners: np.ndarray, offsets: np.ndarray, num_vertices: int, by_faces: list[int]
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Counting sort of the corners by vertex, ranges of faces in threads of their own:
-    ``start`` (V + 1,) int64 and ``ring`` (C, 4) int32 (`_vertex_rows`, `_fill_by_vertex`)."""
-    by_faces = grouping.thread_ranges(offsets)
+    """Counting sort of the corners by vertex, the ranges of faces ``by_faces``
+    (`grouping.thread_ranges`) in threads of their own: ``start`` (V + 1,) int64 and
+    ``ring`` (C, 4) int32 (`_vertex_rows`, `_fill_by_vertex`)."""
     cursor = grouping.empty((len(by_faces) - 1, num_vertices), np.int32)
     grouping.in_threads(
         lambda i, f0, f1: _count_by_vertex(corners, offsets, f0, f1, cursor[i]), by_faces
@@ -240,9 +235,11 @@ def _pieces(
     cos_crease: float,
     face_part: np.ndarray,
     num_parts: int,
+    by_faces: list[int],
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """`_crease_pieces` of ranges of vertices in threads of their own: ``corner_piece``
-    (C,), ``piece_corner`` (C,), ``piece_normals`` (C, 3) and pieces per part (P,).
+    (C,), ``piece_corner`` (C,), ``piece_normals`` (C, 3) and pieces (R, P) by the face
+    range (``by_faces``) of their root corner, and part.
 
     A range's pieces are numbered from its first row, so only as many rows of the
     piece buffers are touched (and resident) as there are pieces.
@@ -253,15 +250,71 @@ def _pieces(
     parts = face_part.astype(_part_type(num_parts))
 
     def crease(_: int, v0: int, v1: int) -> np.ndarray:
-        counts = np.zeros(num_parts, dtype=np.int64)
+        counts = np.zeros((len(by_faces) - 1, num_parts), dtype=np.int64)
         _crease_pieces(
-            start, ring, area, cos_crease, parts, v0, v1,
+            start, ring, area, cos_crease, parts, v0, v1, face_bounds,
             corner_piece, piece_corner, piece_normals, counts,
         )  # fmt: skip
         return counts
 
+    face_bounds = np.array(by_faces, dtype=np.int64)
+
     counts = grouping.in_threads(crease, grouping.thread_ranges(start))
     return corner_piece, piece_corner, piece_normals, np.sum(counts, axis=0)
+
+
+def _output_vertices(
+    corners: np.ndarray,
+    offsets: np.ndarray,
+    face_part: np.ndarray,
+    vertices: np.ndarray,
+    corner_piece: np.ndarray,
+    piece_corner: np.ndarray,
+    piece_normals: np.ndarray,
+    counts: np.ndarray,
+    by_faces: list[int],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """`_number_pieces` of the face ranges ``by_faces`` in threads of their own, from the
+    pieces (R, P) each range roots by part: ``vid`` (C,), source vertex (N,), positions
+    and normals (N, 3), and fan triangles (R, P) by range and part."""
+    n = int(counts.sum())
+    # each range's vertices of part p follow the earlier ranges'
+    fill = grouping.sizes_to_offsets(counts.sum(axis=0))[:-1] + np.cumsum(counts, axis=0) - counts
+    tri_counts = np.zeros_like(counts)
+    vid, source = grouping.empty(len(corners), np.int32), grouping.empty(n)
+    positions, normals = grouping.empty((n, 3), np.float64), grouping.empty((n, 3), np.float64)
+    grouping.in_threads(
+        lambda i, f0, f1: _number_pieces(
+            corners, offsets, f0, f1, face_part, vertices, corner_piece, piece_corner,
+            piece_normals, fill[i], vid, source, positions, normals, tri_counts[i],
+        ),
+        by_faces,
+    )  # fmt: skip
+    return vid, source, positions, normals, tri_counts
+
+
+def _triangles(
+    corner_piece: np.ndarray,
+    vid: np.ndarray,
+    offsets: np.ndarray,
+    face_part: np.ndarray,
+    tri_counts: np.ndarray,
+    by_faces: list[int],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`_part_triangles` of the face ranges ``by_faces`` in threads of their own, from
+    their triangles (R, P) by range and part: triangles (T, 3), triangle offsets (P + 1,)
+    and each triangle's face (T,)."""
+    triangle_offsets = grouping.sizes_to_offsets(tri_counts.sum(axis=0))
+    fill = triangle_offsets[:-1] + np.cumsum(tri_counts, axis=0) - tri_counts
+    triangles = grouping.empty((int(triangle_offsets[-1]), 3))
+    triangle_face = grouping.empty(int(triangle_offsets[-1]))
+    grouping.in_threads(
+        lambda i, f0, f1: _part_triangles(
+            corner_piece, vid, offsets, f0, f1, face_part, fill[i], triangles, triangle_face
+        ),
+        by_faces,
+    )
+    return triangles, triangle_offsets, triangle_face
 
 
 def part_meshes(model: Model, parts: Parts, crease_angle: float = CREASE_ANGLE) -> PartMeshes:
@@ -377,7 +430,8 @@ def _part_type(num_parts: int) -> type:
     [
         types.void(
             _INDEX, _RING, _AREAS, types.float64, types.Array(part, 1, "C", readonly=True),
-            types.int64, types.int64, _OUT_PIECES, _OUT_PIECES, _OUT_POINTS, _OUT,
+            types.int64, types.int64, _INDEX, _OUT_PIECES, _OUT_PIECES, _OUT_POINTS,
+            types.int64[:, ::1],
         )
         for part in (types.uint8, types.int32)
     ]
@@ -390,6 +444,7 @@ def _crease_pieces(
     face_part,
     v0,
     v1,
+    face_bounds,
     corner_piece,
     piece_corner,
     piece_normals,
@@ -401,7 +456,8 @@ def _crease_pieces(
 
     Out: ``corner_piece`` (C,) each of those corners' piece; ``piece_corner`` (C,) each
     piece's root corner and ``piece_normals`` (C, 3) its unit normal (only rows k);
-    ``counts`` (P,) zeros in, the N pieces per part out.
+    ``counts`` (R, P) zeros in, the N pieces out by the range of faces
+    ``face_bounds[r]:face_bounds[r + 1]`` ((R + 1,)) holding their root corner, and part.
 
     Corner c at v (half-edge v -> w) is followed in its fan by the corner d at v
     whose face has the half-edge w -> v, when the edge {v, w} has exactly those two
@@ -417,7 +473,7 @@ def _crease_pieces(
     scratch = np.empty((4, most), np.int64)
     succ, root, first, piece = scratch[0], scratch[1], scratch[2], scratch[3]
     sums = np.empty((most, 3))
-    n = start[v0]
+    n, per_range = start[v0], np.zeros_like(counts)  # the thread's own counts
     for v in range(v0, v1):
         lo, k = start[v], start[v + 1] - start[v]
         # succ[i]: the one (0 .. k - 1) whose face has the half-edge w -> v opposite
@@ -470,43 +526,48 @@ def _crease_pieces(
                 )
                 for a in range(3):
                     piece_normals[n, a] = sums[r, a] / norm if norm > 0 else _FALLBACK_NORMAL[a]
-                counts[part] += 1
+                fr = 0
+                while ring[lo + i, 1] >= face_bounds[fr + 1]:
+                    fr += 1
+                per_range[fr, part] += 1
                 n += 1
         for i in range(k):
             corner_piece[ring[lo + i, 0]] = piece[first[i]]
+    counts[:] = per_range
 
 
 @grouping.kernel(
     types.void(
-        _INDEX, _INDEX, _INDEX, _AREAS, _PIECES, _PIECES, _AREAS, _INDEX, _OUT_PIECES, _OUT,
-        _OUT_POINTS, _OUT_POINTS, _OUT,
+        _INDEX, _INDEX, types.int64, types.int64, _INDEX, _AREAS, _PIECES, _PIECES, _AREAS,
+        _INDEX, _OUT_PIECES, _OUT, _OUT_POINTS, _OUT_POINTS, _OUT,
     )
 )  # fmt: skip
 def _number_pieces(
     corners,
     offsets,
+    f0,
+    f1,
     face_part,
     vertices,
     corner_piece,
     piece_corner,
     piece_normals,
-    counts,
+    fill,
     vid,
     source,
     positions,
     normals,
     tri_counts,
 ):  # pragma: no cover - compiled
-    """Number `_crease_pieces`'s pieces part by part, in the order of their root corners:
-    ``vid`` (C,) each piece's output vertex (rows k only), which gets its source vertex
-    (N,), position and normal (N, 3); ``counts`` (P,) pieces per part; ``tri_counts`` (P,)
-    zeros in, fan triangles per part out."""
-    fill = np.zeros(len(counts), np.int64)
-    for p in range(1, len(counts)):
-        fill[p] = fill[p - 1] + counts[p - 1]
-    for f in range(len(offsets) - 1):
+    """Number the pieces `_crease_pieces` roots in faces f0 <= f < f1, part by part, in
+    the order of their root corners, part p's first as ``fill[p]`` (P,). ``vid`` (C,)
+    gets each piece's output vertex (rows k only), which gets its source vertex (N,),
+    position and normal (N, 3); ``tri_counts`` (P,): these faces' fan triangles per part.
+    (Cursors and counts are the thread's own: no cache line shared with another range.)"""
+    fill, tris = fill.copy(), np.zeros(len(fill), np.int64)
+    for f in range(f0, f1):
         part = face_part[f]
-        tri_counts[part] += offsets[f + 1] - offsets[f] - 2
+        tris[part] += offsets[f + 1] - offsets[f] - 2
         for c in range(offsets[f], offsets[f + 1]):
             k = corner_piece[c]
             if piece_corner[k] == c:
@@ -516,17 +577,23 @@ def _number_pieces(
                 for a in range(3):
                     positions[out, a] = vertices[corners[c], a]
                     normals[out, a] = piece_normals[k, a]
+    tri_counts[:] = tris
 
 
-@grouping.kernel(types.void(_PIECES, _PIECES, _INDEX, _INDEX, _INDEX, types.int64[:, ::1], _OUT))
+@grouping.kernel(
+    types.void(
+        _PIECES, _PIECES, _INDEX, types.int64, types.int64, _INDEX, _INDEX, types.int64[:, ::1],
+        _OUT,
+    )
+)  # fmt: skip
 def _part_triangles(
-    corner_piece, vid, offsets, face_part, triangle_offsets, triangles, triangle_face
+    corner_piece, vid, offsets, f0, f1, face_part, fill, triangles, triangle_face
 ):  # pragma: no cover - compiled
-    """Fan triangles (T, 3) of the corners' output vertices ``vid[corner_piece]`` (C,)
-    and their faces (T,), part after part (``triangle_offsets`` (P + 1,)), in face
-    order within a part."""
-    fill = triangle_offsets[:-1].copy()
-    for f in range(len(offsets) - 1):
+    """Fan triangles (T, 3) of faces f0 <= f < f1 on the corners' output vertices
+    ``vid[corner_piece]`` (C,), and their faces (T,): part p's first at ``fill[p]`` (P,)
+    (so in face order within a part)."""
+    fill = fill.copy()  # the thread's own cursors
+    for f in range(f0, f1):
         s, t = offsets[f], fill[face_part[f]]
         for i in range(offsets[f + 1] - s - 2):
             triangles[t + i, 0] = vid[corner_piece[s]]
