@@ -184,30 +184,20 @@ def split_parts(
     if num >= 1 << 31 or len(vertices) >= 1 << 31:  # the int32 rows overflow
         raise ExportError(f"corners: {num} corners on {len(vertices)} vertices, 2**31 or more")
     area = face_area_vectors(vertices, corners, offsets)
-    start, ring = grouping.empty(len(vertices) + 2), grouping.empty((num, 4), np.int32)
-    _corners_by_vertex(corners, offsets, start, ring)
-    start = start[:-1]
-    # N <= C: only the first N rows of the piece buffers are touched (so resident)
-    corner_piece, piece_corner = grouping.empty(num, np.int32), grouping.empty(num, np.int32)
-    piece_normals = grouping.empty((num, 3), np.float64)
-    vertex_counts, tri_counts = np.zeros((2, num_parts), dtype=np.int64)
-    n = _crease_pieces(
-        start, ring, area, cos_crease, face_part.astype(_part_type(num_parts)),
-        corner_piece, piece_corner, piece_normals, vertex_counts,
-    )  # fmt: skip
+    by_faces = grouping.thread_ranges(offsets)
+    start, ring = _corners_by_vertex(corners, offsets, len(vertices), by_faces)
+    corner_piece, piece_corner, piece_normals, counts = _pieces(
+        start, ring, area, cos_crease, face_part, num_parts, by_faces
+    )
     del ring, start
-    vid, source_vertex = grouping.empty(n, np.int32), grouping.empty(n)
-    positions, normals = grouping.empty((n, 3), np.float64), grouping.empty((n, 3), np.float64)
-    _number_pieces(
+    vertex_counts = counts.sum(axis=0)
+    vid, source_vertex, positions, normals, tri_counts = _output_vertices(
         corners, offsets, face_part, vertices, corner_piece, piece_corner, piece_normals,
-        vertex_counts, vid, source_vertex, positions, normals, tri_counts,
+        counts, by_faces,
     )  # fmt: skip
     del piece_corner, piece_normals
-    triangle_offsets = grouping.sizes_to_offsets(tri_counts)
-    triangles = grouping.empty((int(triangle_offsets[-1]), 3))
-    triangle_face = grouping.empty(int(triangle_offsets[-1]))
-    _part_triangles(
-        corner_piece, vid, offsets, face_part, triangle_offsets, triangles, triangle_face
+    triangles, triangle_offsets, triangle_face = _triangles(
+        corner_piece, vid, offsets, face_part, tri_counts, by_faces
     )
     return PartMeshes(
         positions=positions,
@@ -218,6 +208,113 @@ def split_parts(
         triangle_offsets=triangle_offsets,
         triangle_face=triangle_face,
     )
+
+
+def _corners_by_vertex(
+    corners: np.ndarray, offsets: np.ndarray, num_vertices: int, by_faces: list[int]
+) -> tuple[np.ndarray, np.ndarray]:
+    """Counting sort of the corners by vertex, the ranges of faces ``by_faces``
+    (`grouping.thread_ranges`) in threads of their own: ``start`` (V + 1,) int64 and
+    ``ring`` (C, 4) int32 (`_vertex_rows`, `_fill_by_vertex`)."""
+    cursor = grouping.empty((len(by_faces) - 1, num_vertices), np.int32)
+    grouping.in_threads(
+        lambda i, f0, f1: _count_by_vertex(corners, offsets, f0, f1, cursor[i]), by_faces
+    )
+    start, ring = grouping.empty(num_vertices + 1), grouping.empty((len(corners), 4), np.int32)
+    _vertex_rows(cursor, start)
+    grouping.in_threads(
+        lambda i, f0, f1: _fill_by_vertex(corners, offsets, f0, f1, cursor[i], ring), by_faces
+    )
+    return start, ring
+
+
+def _pieces(
+    start: np.ndarray,
+    ring: np.ndarray,
+    area: np.ndarray,
+    cos_crease: float,
+    face_part: np.ndarray,
+    num_parts: int,
+    by_faces: list[int],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """`_crease_pieces` of ranges of vertices in threads of their own: ``corner_piece``
+    (C,), ``piece_corner`` (C,), ``piece_normals`` (C, 3) and pieces (R, P) by the face
+    range (``by_faces``) of their root corner, and part.
+
+    A range's pieces are numbered from its first row, so only as many rows of the
+    piece buffers are touched (and resident) as there are pieces.
+    """
+    num = len(ring)
+    corner_piece, piece_corner = grouping.empty(num, np.int32), grouping.empty(num, np.int32)
+    piece_normals = grouping.empty((num, 3), np.float64)
+    parts = face_part.astype(_part_type(num_parts))
+
+    def crease(_: int, v0: int, v1: int) -> np.ndarray:
+        counts = np.zeros((len(by_faces) - 1, num_parts), dtype=np.int64)
+        _crease_pieces(
+            start, ring, area, cos_crease, parts, v0, v1, face_bounds,
+            corner_piece, piece_corner, piece_normals, counts,
+        )  # fmt: skip
+        return counts
+
+    face_bounds = np.array(by_faces, dtype=np.int64)
+
+    counts = grouping.in_threads(crease, grouping.thread_ranges(start))
+    return corner_piece, piece_corner, piece_normals, np.sum(counts, axis=0)
+
+
+def _output_vertices(
+    corners: np.ndarray,
+    offsets: np.ndarray,
+    face_part: np.ndarray,
+    vertices: np.ndarray,
+    corner_piece: np.ndarray,
+    piece_corner: np.ndarray,
+    piece_normals: np.ndarray,
+    counts: np.ndarray,
+    by_faces: list[int],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """`_number_pieces` of the face ranges ``by_faces`` in threads of their own, from the
+    pieces (R, P) each range roots by part: ``vid`` (C,), source vertex (N,), positions
+    and normals (N, 3), and fan triangles (R, P) by range and part."""
+    n = int(counts.sum())
+    # each range's vertices of part p follow the earlier ranges'
+    fill = grouping.sizes_to_offsets(counts.sum(axis=0))[:-1] + np.cumsum(counts, axis=0) - counts
+    tri_counts = np.zeros_like(counts)
+    vid, source = grouping.empty(len(corners), np.int32), grouping.empty(n)
+    positions, normals = grouping.empty((n, 3), np.float64), grouping.empty((n, 3), np.float64)
+    grouping.in_threads(
+        lambda i, f0, f1: _number_pieces(
+            corners, offsets, f0, f1, face_part, vertices, corner_piece, piece_corner,
+            piece_normals, fill[i], vid, source, positions, normals, tri_counts[i],
+        ),
+        by_faces,
+    )  # fmt: skip
+    return vid, source, positions, normals, tri_counts
+
+
+def _triangles(
+    corner_piece: np.ndarray,
+    vid: np.ndarray,
+    offsets: np.ndarray,
+    face_part: np.ndarray,
+    tri_counts: np.ndarray,
+    by_faces: list[int],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`_part_triangles` of the face ranges ``by_faces`` in threads of their own, from
+    their triangles (R, P) by range and part: triangles (T, 3), triangle offsets (P + 1,)
+    and each triangle's face (T,)."""
+    triangle_offsets = grouping.sizes_to_offsets(tri_counts.sum(axis=0))
+    fill = triangle_offsets[:-1] + np.cumsum(tri_counts, axis=0) - tri_counts
+    triangles = grouping.empty((int(triangle_offsets[-1]), 3))
+    triangle_face = grouping.empty(int(triangle_offsets[-1]))
+    grouping.in_threads(
+        lambda i, f0, f1: _part_triangles(
+            corner_piece, vid, offsets, f0, f1, face_part, fill[i], triangles, triangle_face
+        ),
+        by_faces,
+    )
+    return triangles, triangle_offsets, triangle_face
 
 
 def part_meshes(model: Model, parts: Parts, crease_angle: float = CREASE_ANGLE) -> PartMeshes:
@@ -257,22 +354,37 @@ _RING, _OUT_RING = types.Array(types.int32, 2, "C", readonly=True), types.int32[
 _PIECES, _OUT_PIECES = types.Array(types.int32, 1, "C", readonly=True), types.int32[::1]
 
 
-@grouping.kernel(types.void(_INDEX, _INDEX, _OUT, _OUT_RING))
-def _corners_by_vertex(corners, offsets, start, ring):  # pragma: no cover - compiled
-    """Counting sort of the corners by vertex: rows ``ring[start[v]:start[v + 1]]``
-    (``start`` (V + 2,), the last entry scratch; ``ring`` (C, 4)) are vertex v's
-    corners, ascending, each row (corner, its face, its next vertex, its previous
-    vertex)."""
-    start[:] = 0
-    for c in range(len(corners)):
-        start[corners[c] + 2] += 1
-    for v in range(2, len(start)):
-        start[v] += start[v - 1]
-    for f in range(len(offsets) - 1):  # start[v + 1] fills v's rows, ending at their end
+@grouping.kernel(types.void(_INDEX, _INDEX, types.int64, types.int64, _OUT_PIECES))
+def _count_by_vertex(corners, offsets, f0, f1, count):  # pragma: no cover - compiled
+    """``count`` (V,): the corners of faces f0 <= f < f1 at each vertex."""
+    count[:] = 0
+    for c in range(offsets[f0], offsets[f1]):
+        count[corners[c]] += 1
+
+
+@grouping.kernel(types.void(types.int32[:, ::1], _OUT))
+def _vertex_rows(cursor, start):  # pragma: no cover - compiled
+    """From each face range's `_count_by_vertex` (rows of ``cursor`` (R, V)) to the rows
+    ``start[v]:start[v + 1]`` (``start`` (V + 1,)) of vertex v's corners, and in
+    ``cursor[r, v]`` the first of them range r fills."""
+    start[0] = 0
+    for v in range(cursor.shape[1]):
+        s = start[v]
+        for r in range(cursor.shape[0]):
+            s, cursor[r, v] = s + cursor[r, v], s
+        start[v + 1] = s
+
+
+@grouping.kernel(types.void(_INDEX, _INDEX, types.int64, types.int64, _OUT_PIECES, _OUT_RING))
+def _fill_by_vertex(corners, offsets, f0, f1, cursor, ring):  # pragma: no cover - compiled
+    """Rows of ``ring`` (C, 4) for the corners of faces f0 <= f < f1, each at its vertex's
+    ``cursor`` (V,) (`_vertex_rows`), which it advances: (corner, its face, its next
+    vertex, its previous vertex). A vertex's rows are thus its corners, ascending."""
+    for f in range(f0, f1):
         s, e = offsets[f], offsets[f + 1]
         for c in range(s, e):
-            i = start[corners[c] + 1]
-            start[corners[c] + 1] += 1
+            i = cursor[corners[c]]
+            cursor[corners[c]] = i + 1
             ring[i, 0], ring[i, 1] = c, f
             ring[i, 2] = corners[c + 1 if c + 1 < e else s]
             ring[i, 3] = corners[c - 1 if c > s else e - 1]
@@ -316,22 +428,36 @@ def _part_type(num_parts: int) -> type:
 
 @grouping.kernel(
     [
-        types.int64(
+        types.void(
             _INDEX, _RING, _AREAS, types.float64, types.Array(part, 1, "C", readonly=True),
-            _OUT_PIECES, _OUT_PIECES, _OUT_POINTS, _OUT,
+            types.int64, types.int64, _INDEX, _OUT_PIECES, _OUT_PIECES, _OUT_POINTS,
+            types.int64[:, ::1],
         )
         for part in (types.uint8, types.int32)
     ]
 )  # fmt: skip
 def _crease_pieces(
-    start, ring, area, cos_crease, face_part, corner_piece, piece_corner, piece_normals, counts
+    start,
+    ring,
+    area,
+    cos_crease,
+    face_part,
+    v0,
+    v1,
+    face_bounds,
+    corner_piece,
+    piece_corner,
+    piece_normals,
+    counts,
 ):  # pragma: no cover - compiled
-    """Cut the corners at each vertex (`_corners_by_vertex`'s ``start`` and ``ring``)
-    into pieces, the output vertices, numbered k = 0 .. N - 1 vertex by vertex; return N.
+    """Cut the corners at each vertex v0 <= v < v1 (`_corners_by_vertex`'s ``start`` and
+    ``ring``) into pieces, the output vertices, numbered k = start[v0] .. start[v0] + N - 1
+    vertex by vertex.
 
-    Out: ``corner_piece`` (C,) each corner's piece; ``piece_corner`` (N,) each piece's
-    root corner and ``piece_normals`` (N, 3) its unit normal (rows past N untouched);
-    ``counts`` (P,) zeros in, pieces per part out.
+    Out: ``corner_piece`` (C,) each of those corners' piece; ``piece_corner`` (C,) each
+    piece's root corner and ``piece_normals`` (C, 3) its unit normal (only rows k);
+    ``counts`` (R, P) zeros in, the N pieces out by the range of faces
+    ``face_bounds[r]:face_bounds[r + 1]`` ((R + 1,)) holding their root corner, and part.
 
     Corner c at v (half-edge v -> w) is followed in its fan by the corner d at v
     whose face has the half-edge w -> v, when the edge {v, w} has exactly those two
@@ -342,13 +468,13 @@ def _crease_pieces(
     it is in that part, else at their smallest corner.
     """
     most = 0
-    for v in range(len(start) - 1):
+    for v in range(v0, v1):
         most = max(most, start[v + 1] - start[v])
     scratch = np.empty((4, most), np.int64)
     succ, root, first, piece = scratch[0], scratch[1], scratch[2], scratch[3]
     sums = np.empty((most, 3))
-    n = 0
-    for v in range(len(start) - 1):
+    n, per_range = start[v0], np.zeros_like(counts)  # the thread's own counts
+    for v in range(v0, v1):
         lo, k = start[v], start[v + 1] - start[v]
         # succ[i]: the one (0 .. k - 1) whose face has the half-edge w -> v opposite
         # corner i's v -> w, where the edge {v, w} has exactly those two half-edges,
@@ -400,44 +526,48 @@ def _crease_pieces(
                 )
                 for a in range(3):
                     piece_normals[n, a] = sums[r, a] / norm if norm > 0 else _FALLBACK_NORMAL[a]
-                counts[part] += 1
+                fr = 0
+                while ring[lo + i, 1] >= face_bounds[fr + 1]:
+                    fr += 1
+                per_range[fr, part] += 1
                 n += 1
         for i in range(k):
             corner_piece[ring[lo + i, 0]] = piece[first[i]]
-    return n
+    counts[:] = per_range
 
 
 @grouping.kernel(
     types.void(
-        _INDEX, _INDEX, _INDEX, _AREAS, _PIECES, _PIECES, _AREAS, _INDEX, _OUT_PIECES, _OUT,
-        _OUT_POINTS, _OUT_POINTS, _OUT,
+        _INDEX, _INDEX, types.int64, types.int64, _INDEX, _AREAS, _PIECES, _PIECES, _AREAS,
+        _INDEX, _OUT_PIECES, _OUT, _OUT_POINTS, _OUT_POINTS, _OUT,
     )
 )  # fmt: skip
 def _number_pieces(
     corners,
     offsets,
+    f0,
+    f1,
     face_part,
     vertices,
     corner_piece,
     piece_corner,
     piece_normals,
-    counts,
+    fill,
     vid,
     source,
     positions,
     normals,
     tri_counts,
 ):  # pragma: no cover - compiled
-    """Number `_crease_pieces`'s pieces part by part, in the order of their root corners:
-    ``vid`` (N,) each piece's output vertex, which gets its source vertex (N,),
-    position and normal (N, 3); ``counts`` (P,) pieces per part; ``tri_counts`` (P,)
-    zeros in, fan triangles per part out."""
-    fill = np.zeros(len(counts), np.int64)
-    for p in range(1, len(counts)):
-        fill[p] = fill[p - 1] + counts[p - 1]
-    for f in range(len(offsets) - 1):
+    """Number the pieces `_crease_pieces` roots in faces f0 <= f < f1, part by part, in
+    the order of their root corners, part p's first as ``fill[p]`` (P,). ``vid`` (C,)
+    gets each piece's output vertex (rows k only), which gets its source vertex (N,),
+    position and normal (N, 3); ``tri_counts`` (P,): these faces' fan triangles per part.
+    (Cursors and counts are the thread's own: no cache line shared with another range.)"""
+    fill, tris = fill.copy(), np.zeros(len(fill), np.int64)
+    for f in range(f0, f1):
         part = face_part[f]
-        tri_counts[part] += offsets[f + 1] - offsets[f] - 2
+        tris[part] += offsets[f + 1] - offsets[f] - 2
         for c in range(offsets[f], offsets[f + 1]):
             k = corner_piece[c]
             if piece_corner[k] == c:
@@ -447,17 +577,23 @@ def _number_pieces(
                 for a in range(3):
                     positions[out, a] = vertices[corners[c], a]
                     normals[out, a] = piece_normals[k, a]
+    tri_counts[:] = tris
 
 
-@grouping.kernel(types.void(_PIECES, _PIECES, _INDEX, _INDEX, _INDEX, types.int64[:, ::1], _OUT))
+@grouping.kernel(
+    types.void(
+        _PIECES, _PIECES, _INDEX, types.int64, types.int64, _INDEX, _INDEX, types.int64[:, ::1],
+        _OUT,
+    )
+)  # fmt: skip
 def _part_triangles(
-    corner_piece, vid, offsets, face_part, triangle_offsets, triangles, triangle_face
+    corner_piece, vid, offsets, f0, f1, face_part, fill, triangles, triangle_face
 ):  # pragma: no cover - compiled
-    """Fan triangles (T, 3) of the corners' output vertices ``vid[corner_piece]`` (C,)
-    and their faces (T,), part after part (``triangle_offsets`` (P + 1,)), in face
-    order within a part."""
-    fill = triangle_offsets[:-1].copy()
-    for f in range(len(offsets) - 1):
+    """Fan triangles (T, 3) of faces f0 <= f < f1 on the corners' output vertices
+    ``vid[corner_piece]`` (C,), and their faces (T,): part p's first at ``fill[p]`` (P,)
+    (so in face order within a part)."""
+    fill = fill.copy()  # the thread's own cursors
+    for f in range(f0, f1):
         s, t = offsets[f], fill[face_part[f]]
         for i in range(offsets[f + 1] - s - 2):
             triangles[t + i, 0] = vid[corner_piece[s]]
