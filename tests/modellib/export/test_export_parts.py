@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -329,3 +331,47 @@ def test_sharp_edges_keep_their_split():
     meshes = part_meshes(box, assign_parts(box))
     assert len(meshes.positions) == 24
     np.testing.assert_allclose(np.abs(meshes.normals).sum(axis=1), 1.0)
+
+
+# ---- threads -----------------------------------------------------------------------
+
+
+def exported_in(threads: int, model: Model, crease_angle: float, monkeypatch) -> tuple:
+    """Every array of `part_meshes` and the face area vectors, with the work cut into
+    up to ``threads`` ranges of at least 8 corners (`grouping.thread_ranges`)."""
+    monkeypatch.setattr(grouping, "THREADS", threads)
+    monkeypatch.setattr(grouping, "THREAD_MIN_WORK", 8)
+    assert len(grouping.thread_ranges(model.offsets)) == threads + 1  # the cut is made
+    meshes = part_meshes(model, assign_parts(model), crease_angle)
+    areas = face_area_vectors(model.vertices, model.corners, model.offsets)
+    return (*(getattr(meshes, f.name) for f in dataclasses.fields(meshes)), areas)
+
+
+def pole_mesh(n: int) -> Model:
+    """A bipyramid whose two apexes have valence ``n`` (past the pair-by-pair walk)."""
+    angle = 2 * np.pi * np.arange(n) / n
+    ring = np.c_[np.cos(angle), np.sin(angle), np.zeros(n)]
+    vertices = np.concatenate([ring, [[0, 0, 0.2], [0, 0, -0.2]]])
+    i, j = np.arange(n), (np.arange(n) + 1) % n
+    tris = np.concatenate([np.c_[i, j, np.full(n, n)], np.c_[j, i, np.full(n, n + 1)]])
+    return Model.from_arrays(vertices, tris)
+
+
+@pytest.mark.parametrize("threads", [2, 3, 7])
+@pytest.mark.parametrize("crease_angle", [0.0, 40.0, 180.0])
+@pytest.mark.parametrize("name", [*modellib.recipes.names(), "figure", "poles"])
+def test_threads_give_the_one_thread_arrays(name, crease_angle, threads, figure, monkeypatch):
+    # meshes of a million triangles are cut into ranges, one per core; each range writes
+    # only its own rows, so any cut must give the same arrays, bit for bit
+    if name == "figure":
+        model = figure
+    elif name == "poles":
+        model = pole_mesh(300)
+    else:
+        model = modellib.build(name)
+    alone = exported_in(1, model, crease_angle, monkeypatch)
+    cut = exported_in(threads, model, crease_angle, monkeypatch)
+    assert len(alone) == len(cut)
+    for a, b in zip(alone, cut, strict=True):
+        assert a.dtype == b.dtype
+        np.testing.assert_array_equal(a, b)
