@@ -109,13 +109,15 @@ def _peak_memory(faces: int) -> dict:
     """Peak memory of one `sqrt2_step` (topology built in the call) over its outputs.
 
     Runs in a fresh interpreter (the kernels are compiled at import, so the first step
-    is a warm one): the peak resident set is reset (``/proc/self/clear_refs``), and the
-    step's peak above the resident set before it is compared with the bytes of the
+    is a warm one): the heap that building the input freed is handed back
+    (``malloc_trim``: `grouping.keep_freed_pages` keeps it, and the step would reuse it
+    unseen), the peak resident set is reset (``/proc/self/clear_refs``), and the step's
+    peak above the resident set before it is compared with the bytes of the
     `Sqrt2Result` arrays. numba's allocations are invisible to tracemalloc, so the
     resident set is the measure.
     """
     code = f"""
-import json, re
+import ctypes, json, re
 from bench.bench_subdivide import _quad_box
 from modellib.ops.subdivide import sqrt2_step
 def status(key):
@@ -123,6 +125,7 @@ def status(key):
     return int(re.search(key + r":\\s+(\\d+) kB", text).group(1)) * 1024
 m = _quad_box({faces})
 args = (m.vertices, m.corners, m.offsets, m.diagonal)
+ctypes.CDLL(None).malloc_trim(0)
 open("/proc/self/clear_refs", "w").write("5")
 base = status("VmRSS")
 r = sqrt2_step(*args)
