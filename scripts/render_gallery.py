@@ -500,7 +500,8 @@ def human_views(g: Gallery) -> None:
     for view in ("front", "side", "threeQuarter"):
         g.scene(size, [{"model": model}], view=view, grid=False)
         panels.append(g.capture(f"{view} · {faces(model.num_faces)}"))
-    for part, view, elevation in (("left_hand", "front", 80.0), ("left_foot", "threeQuarter", 25.0)):
+    close_ups = (("left_hand", "front", 80.0), ("left_foot", "threeQuarter", 25.0))
+    for part, view, elevation in close_ups:
         box = model.selection(part).bounding_box()
         item = {"model": model}
         g.scene(size, [item], view=view, grid=False, elevation=elevation, frame=box, fill=0.7)

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
-from numba import types
+from numba import njit, types
 
 from .. import grouping
 from ..errors import ExportError
@@ -402,6 +402,29 @@ def _smooth(area, f, g, cos_crease):  # pragma: no cover - compiled
     return dot >= cos_crease * len_f * len_g
 
 
+@njit(inline="always")
+def _fan_roots(ring, lo, k, area, cos_crease, succ, root):  # pragma: no cover - compiled
+    """The fans at one vertex, for `_crease_pieces`: ``succ`` (k,) each corner's partner
+    across its edge (-1 for none) in, each corner's fan successor out (itself at a crease,
+    a border or a fan's end); ``root`` (k,) each corner's fan root out: a path's end, a
+    cycle's smallest corner. Inlined into its caller (one call per vertex)."""
+    for i in range(k):
+        f, g = ring[lo + i, 1], ring[lo + succ[i], 1] if succ[i] >= 0 else 0
+        if succ[i] < 0 or not _smooth(area, min(f, g), max(f, g), cos_crease):
+            succ[i] = i
+        root[i] = -1
+    for i in range(k):  # walk to the path's end, or around the cycle for its minimum
+        x, low = i, i
+        while root[x] < 0 and succ[x] != x and succ[x] != i:
+            x = succ[x]
+            low = min(low, x)
+        r = root[x] if root[x] >= 0 else (x if succ[x] == x else low)
+        x = i
+        while root[x] < 0:
+            root[x] = r
+            x = succ[x]
+
+
 #: Largest vertex valence whose half-edges `_crease_pieces` matches pair by pair.
 _SCAN_VALENCE = 32
 
@@ -491,21 +514,7 @@ def _crease_pieces(
                     succ[i] = m
             if same != 1 or opposite != 1:
                 succ[i] = -1
-        for i in range(k):
-            f, g = ring[lo + i, 1], ring[lo + succ[i], 1] if succ[i] >= 0 else 0
-            if succ[i] < 0 or not _smooth(area, min(f, g), max(f, g), cos_crease):
-                succ[i] = i
-            root[i] = -1
-        for i in range(k):  # walk to the path's end, or around the cycle for its minimum
-            x, low = i, i
-            while root[x] < 0 and succ[x] != x and succ[x] != i:
-                x = succ[x]
-                low = min(low, x)
-            r = root[x] if root[x] >= 0 else (x if succ[x] == x else low)
-            x = i
-            while root[x] < 0:
-                root[x] = r
-                x = succ[x]
+        _fan_roots(ring, lo, k, area, cos_crease, succ, root)
         for i in range(k):
             sums[i, 0] = sums[i, 1] = sums[i, 2] = 0.0
         for i in range(k):
